@@ -1,0 +1,68 @@
+cmake_minimum_required(VERSION 3.22)
+project(simplan VERSION 0.1.0 LANGUAGES CXX)
+
+# Every dependency is installed by scripts/setup; this file only finds them.
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+
+option(SIMPLAN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(SIMPLAN_BUILD_TESTS "Build the tests" ON)
+option(SIMPLAN_BUILD_BENCH "Build the benchmarks" ON)
+
+add_compile_options(-Wall -Wextra)
+if(SIMPLAN_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED CONFIG)
+find_package(urdfdom REQUIRED CONFIG)
+find_package(tinyxml2 REQUIRED CONFIG)
+find_package(yaml-cpp 0.7 REQUIRED CONFIG)
+find_package(CLI11 REQUIRED CONFIG)
+find_package(Qhull REQUIRED CONFIG)
+find_package(assimp REQUIRED CONFIG)
+find_package(mujoco REQUIRED CONFIG)
+
+add_library(simplan_core STATIC
+  src/model/model.cpp
+  src/model/robot_loader.cpp
+  src/model/overlay.cpp
+  src/model/mesh_io.cpp
+  src/model/convex_hull.cpp
+  src/model/primitive_sampling.cpp
+  src/dynamics/kinematics.cpp
+  src/dynamics/aba.cpp
+  src/dynamics/rnea.cpp
+  src/dynamics/crba.cpp
+  src/dynamics/energy.cpp
+)
+target_include_directories(simplan_core PUBLIC include PRIVATE src)
+target_compile_definitions(simplan_core PRIVATE SIMPLAN_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+target_link_libraries(simplan_core
+  PUBLIC Eigen3::Eigen
+  PRIVATE urdfdom::urdfdom_model tinyxml2::tinyxml2 yaml-cpp Qhull::qhull_r assimp::assimp)
+
+add_executable(simplan
+  src/cli/main.cpp
+  src/cli/json.cpp
+  src/cli/cmd_info.cpp
+  src/cli/cmd_fd.cpp
+)
+target_include_directories(simplan PRIVATE src)
+target_link_libraries(simplan PRIVATE simplan_core CLI11::CLI11)
+set_target_properties(simplan PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+if(SIMPLAN_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(SIMPLAN_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,138 @@
+#pragma once
+// The robot model: an immutable description shared read-only by every thread and rollout.
+//
+// Bodies are the rigid bodies that remain after every fixed URDF joint is merged into its parent;
+// body 0 is the root. Every other body hangs from its parent by exactly one 1-DoF joint, and joint j
+// belongs to body j + 1, so bodies and joints share one depth-first order (URDF file order among
+// siblings): a body's parent always has a smaller index.
+//
+// Generalized coordinates. Floating base (the default):
+//   q = [ p (3, world position of the root frame), quat (4, x y z w, root orientation), joint values (nj) ]
+//   v = [ linear velocity of the root-frame origin (3), angular velocity (3), joint rates (nj) ]
+//   with both root velocity parts expressed in the ROOT frame (Pinocchio's free-flyer convention).
+//   The root entries of a derivative of v (qdd) are the time derivatives of those root-frame components.
+// Fixed base: q = joint values, v = joint rates; the root frame sits at the world origin.
+#include <map>
+#include <string>
+#include <vector>
+
+#include "simplan/geometry.hpp"
+#include "simplan/spatial.hpp"
+
+namespace simplan {
+
+enum class JointType { Revolute, Continuous, Prismatic };
+const char* toString(JointType t);
+
+struct Joint {
+  std::string name;
+  JointType type = JointType::Revolute;
+  int body = -1;     // the child body this joint moves
+  int q_index = -1;  // into q
+  int v_index = -1;  // into v
+  // From the URDF. Unlimited position (continuous joints) is +-inf; an absent or zero velocity or
+  // effort limit is +inf: URDF writes 0 where it means "not given".
+  double lower = 0, upper = 0;
+  double velocity_limit = 0, effort_limit = 0;
+  // From the robot overlay (0 unless set there).
+  double armature = 0;  // reflected rotor inertia added to the joint's diagonal of M
+  double damping = 0;   // viscous friction: tau_damping = -damping * qdot
+  double kp = 0, kd = 0;  // position-control gains
+  // URDF <mimic>: kept as an independent DoF in the dynamics (as MuJoCo does); controllers set its
+  // target to multiplier * target(mimic_of) + offset.
+  int mimic_of = -1;
+  double mimic_multiplier = 1, mimic_offset = 0;
+  // Left/right mirror map from the overlay: q_mirror[mirror] = mirror_sign * q[this]. A joint on the
+  // plane of symmetry mirrors onto itself.
+  int mirror = -1;
+  double mirror_sign = 1;
+};
+
+struct Body {
+  std::string name;  // the URDF link whose frame is this body's frame
+  int parent = -1;   // -1 for the root
+  int joint = -1;    // index into Model::joints; -1 for the root
+  Pose tree;         // the body frame in its parent's frame with the joint at zero
+  Vec3 axis = Vec3::UnitZ();  // joint axis, unit, in the body frame
+  // Inertia of everything merged into this body, in the body frame.
+  double mass = 0;
+  Vec3 com = Vec3::Zero();
+  Mat3 inertia = Mat3::Zero();  // about com
+  // Contact vertices of this body are Model::vertices[vertex_begin, vertex_end).
+  int vertex_begin = 0, vertex_end = 0;
+  geometry::Sphere bound;     // encloses the vertices (broad phase)
+  geometry::ConvexHull hull;  // of the vertices (self-collision)
+};
+
+// Every URDF link, merged or not, keeps a named frame on the body that carries it.
+struct Frame {
+  std::string name;
+  int body = -1;
+  Pose placement;  // the link frame in the body frame
+};
+
+struct ContactParams {
+  double kp = 0;   // normal stiffness per vertex [N/m]
+  double kd = 0;   // normal damping per vertex [N s/m]
+  double kp_h = 0; // tangential anchor stiffness [N/m]
+  double kd_h = 0; // tangential damping [N s/m]
+  double mu = 0;   // Coulomb friction coefficient
+};
+
+struct ContactGroup {
+  std::string name;
+  ContactParams params;
+};
+
+// What the URDF itself says, counted before any merging: for `simplan info` and for tests.
+struct UrdfCounts {
+  int links = 0;
+  std::map<std::string, int> joints_by_type;  // "revolute", "fixed", ...
+  int mimic_joints = 0;
+  int collision_geometries = 0;
+  double total_mass = 0;
+};
+
+struct Model {
+  std::string name;
+  std::string urdf_path;
+  std::string overlay_path;  // empty when none was used
+
+  bool floating_base = true;
+  int nq = 0, nv = 0;
+  int nbase_q = 0, nbase_v = 0;  // 7 and 6 with a floating base, else 0
+  Vec3 gravity = Vec3(0, 0, -9.81);
+
+  std::vector<Body> bodies;    // (nbody)
+  std::vector<Joint> joints;   // (nj = nbody - 1)
+  std::vector<Frame> frames;   // (number of URDF links)
+
+  // Contact vertices, grouped by body (see Body::vertex_begin), in body-frame coordinates.
+  std::vector<Vec3> vertices;    // (nvertex)
+  std::vector<int> vertex_body;  // (nvertex)
+  std::vector<int> vertex_frame; // (nvertex) the URDF link whose collision geometry made it
+  std::vector<int> vertex_group; // (nvertex) index into contact_groups
+  std::vector<ContactGroup> contact_groups;  // group 0 is "default"
+  double vertex_spacing = 0.04;  // primitive sampling spacing used [m]
+
+  int left_foot = -1, right_foot = -1;  // frame indices from the overlay, or -1
+
+  UrdfCounts urdf;
+  std::vector<std::string> warnings;
+
+  int nbody() const { return static_cast<int>(bodies.size()); }
+  int nj() const { return static_cast<int>(joints.size()); }
+  int nvertex() const { return static_cast<int>(vertices.size()); }
+  double totalMass() const;
+
+  // -1 when absent.
+  int jointIndex(const std::string& name) const;
+  int frameIndex(const std::string& name) const;
+  int bodyIndex(const std::string& name) const;
+
+  // The neutral configuration: root at the origin with identity orientation, every joint at 0
+  // (clamped into its limits).
+  VecX neutral() const;
+};
+
+}  // namespace simplan
