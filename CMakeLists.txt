@@ -29,8 +29,10 @@ find_package(CLI11 REQUIRED CONFIG)
 find_package(Qhull REQUIRED CONFIG)
 find_package(assimp REQUIRED CONFIG)
 find_package(mujoco REQUIRED CONFIG)
+find_package(nlohmann_json REQUIRED CONFIG)
 
 add_library(simplan_core STATIC
+  src/config/yaml_reader.cpp
   src/model/model.cpp
   src/model/robot_loader.cpp
   src/model/overlay.cpp
@@ -51,12 +53,12 @@ target_link_libraries(simplan_core
 
 add_executable(simplan
   src/cli/main.cpp
-  src/cli/json.cpp
+  src/cli/robot_args.cpp
   src/cli/cmd_info.cpp
   src/cli/cmd_fd.cpp
 )
 target_include_directories(simplan PRIVATE src)
-target_link_libraries(simplan PRIVATE simplan_core CLI11::CLI11)
+target_link_libraries(simplan PRIVATE simplan_core CLI11::CLI11 nlohmann_json::nlohmann_json)
 set_target_properties(simplan PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 if(SIMPLAN_BUILD_TESTS)

@@ -15,14 +15,15 @@ class Error : public std::runtime_error {
 
   static std::string format(const std::string& file, int line, const std::string& key,
                             const std::string& message) {
+    // Plain appends: GCC 12 warns falsely (-Wrestrict) on chained operator+ of temporaries here.
     std::string s;
     if (!file.empty()) {
-      s += file;
-      if (line > 0) s += ":" + std::to_string(line);
-      s += ": ";
+      s.append(file);
+      if (line > 0) s.append(":").append(std::to_string(line));
+      s.append(": ");
     }
-    if (!key.empty()) s += "'" + key + "': ";
-    s += message;
+    if (!key.empty()) s.append("'").append(key).append("': ");
+    s.append(message);
     return s;
   }
 };

@@ -71,12 +71,13 @@ struct Frame {
   Pose placement;  // the link frame in the body frame
 };
 
+// Defaults serve a robot that has no overlay; a robot's overlay normally sets its own.
 struct ContactParams {
-  double kp = 0;   // normal stiffness per vertex [N/m]
-  double kd = 0;   // normal damping per vertex [N s/m]
-  double kp_h = 0; // tangential anchor stiffness [N/m]
-  double kd_h = 0; // tangential damping [N s/m]
-  double mu = 0;   // Coulomb friction coefficient
+  double kp = 2.0e4;   // normal stiffness per vertex [N/m]
+  double kd = 5.0e2;   // normal damping per vertex [N s/m]
+  double kp_h = 2.0e4; // tangential anchor stiffness [N/m]
+  double kd_h = 5.0e2; // tangential damping [N s/m]
+  double mu = 0.8;     // Coulomb friction coefficient
 };
 
 struct ContactGroup {
@@ -116,6 +117,9 @@ struct Model {
   double vertex_spacing = 0.04;  // primitive sampling spacing used [m]
 
   int left_foot = -1, right_foot = -1;  // frame indices from the overlay, or -1
+
+  // Named joint postures from the overlay: (nj) joint values, absent joints 0.
+  std::map<std::string, VecX> postures;
 
   UrdfCounts urdf;
   std::vector<std::string> warnings;

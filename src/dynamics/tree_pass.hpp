@@ -1,0 +1,64 @@
+#pragma once
+// The position and velocity pass shared by every algorithm: body poses, joint axes S and spatial
+// velocities in the world frame. Inline so each algorithm fuses it into its own first loop.
+#include <cmath>
+
+#include "simplan/dynamics.hpp"
+
+namespace simplan::detail {
+
+inline Mat3 axisRotation(const Vec3& a, double angle) {
+  const double s = std::sin(angle), c = std::cos(angle), t = 1 - c;
+  Mat3 R;
+  R << t * a.x() * a.x() + c, t * a.x() * a.y() - s * a.z(), t * a.x() * a.z() + s * a.y(),
+      t * a.x() * a.y() + s * a.z(), t * a.y() * a.y() + c, t * a.y() * a.z() - s * a.x(),
+      t * a.x() * a.z() - s * a.y(), t * a.y() * a.z() + s * a.x(), t * a.z() * a.z() + c;
+  return R;
+}
+
+// Root pose from q and the map from root-frame base velocity [v; w] to a world spatial velocity.
+inline void rootPose(const Model& model, Data& data, const VecX& q) {
+  Pose& X = data.oMb[0];
+  if (!model.floating_base) {
+    X = Pose();
+    return;
+  }
+  const Eigen::Quaterniond quat(q[6], q[3], q[4], q[5]);
+  X.R = quat.normalized().toRotationMatrix();
+  X.p = q.head<3>();
+  // v_O = [R w; R v + p x (R w)]; columns are ordered (v, w) like the generalized velocity.
+  data.S_root.setZero();
+  data.S_root.topRightCorner<3, 3>() = X.R;
+  data.S_root.bottomLeftCorner<3, 3>() = X.R;
+  data.S_root.bottomRightCorner<3, 3>() = skew(X.p) * X.R;
+}
+
+// Pose and world joint axis of body b (b >= 1) from its parent's pose.
+inline void bodyPose(const Model& model, Data& data, const VecX& q, int b) {
+  const Body& body = model.bodies[b];
+  const Joint& jt = model.joints[body.joint];
+  const Pose& P = data.oMb[body.parent];
+  Pose& X = data.oMb[b];
+  const double qj = q[jt.q_index];
+  const Mat3 Rpt = P.R * body.tree.R;
+  X.p = P.R * body.tree.p + P.p;
+  Vec6& S = data.S[b];
+  if (jt.type == JointType::Prismatic) {
+    X.R = Rpt;
+    const Vec3 a = Rpt * body.axis;
+    X.p += a * qj;
+    S.head<3>().setZero();
+    S.tail<3>() = a;
+  } else {
+    X.R = Rpt * axisRotation(body.axis, qj);
+    const Vec3 a = Rpt * body.axis;  // the axis is fixed by its own rotation
+    S.head<3>() = a;
+    S.tail<3>() = X.p.cross(a);
+  }
+}
+
+inline Mat6 worldInertia(const Body& body, const Pose& X) {
+  return spatialInertia(body.mass, X * body.com, X.R * body.inertia * X.R.transpose());
+}
+
+}  // namespace simplan::detail

@@ -1,0 +1,48 @@
+#include "simplan/model.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace simplan {
+
+const char* toString(JointType t) {
+  switch (t) {
+    case JointType::Revolute: return "revolute";
+    case JointType::Continuous: return "continuous";
+    case JointType::Prismatic: return "prismatic";
+  }
+  return "?";
+}
+
+double Model::totalMass() const {
+  double m = 0;
+  for (const Body& b : bodies) m += b.mass;
+  return m;
+}
+
+int Model::jointIndex(const std::string& n) const {
+  for (int j = 0; j < nj(); ++j)
+    if (joints[j].name == n) return j;
+  return -1;
+}
+
+int Model::frameIndex(const std::string& n) const {
+  for (int f = 0; f < static_cast<int>(frames.size()); ++f)
+    if (frames[f].name == n) return f;
+  return -1;
+}
+
+int Model::bodyIndex(const std::string& n) const {
+  for (int b = 0; b < nbody(); ++b)
+    if (bodies[b].name == n) return b;
+  return -1;
+}
+
+VecX Model::neutral() const {
+  VecX q = VecX::Zero(nq);
+  if (floating_base) q[6] = 1.0;  // quaternion w
+  for (const Joint& j : joints) q[j.q_index] = std::clamp(0.0, j.lower, j.upper);
+  return q;
+}
+
+}  // namespace simplan

@@ -1,0 +1,167 @@
+#include "model/overlay.hpp"
+
+#include <fnmatch.h>
+
+#include "config/yaml_reader.hpp"
+
+namespace simplan {
+
+bool globMatch(const std::string& pattern, const std::string& name) {
+  return fnmatch(pattern.c_str(), name.c_str(), 0) == 0;
+}
+
+ContactParams OverlayContact::applyTo(ContactParams base) const {
+  if (kp) base.kp = *kp;
+  if (kd) base.kd = *kd;
+  if (kp_h) base.kp_h = *kp_h;
+  if (kd_h) base.kd_h = *kd_h;
+  if (mu) base.mu = *mu;
+  return base;
+}
+
+namespace {
+
+using config::YamlReader;
+
+double nonNegative(const YamlReader& r, const YAML::Node& n, const std::string& key) {
+  const double v = r.toDouble(n, key);
+  if (v < 0) r.fail(n, key, "must not be negative");
+  return v;
+}
+
+void readContact(const YamlReader& r, const YAML::Node& n, const std::string& ctx, OverlayContact& c,
+                 bool allow_links) {
+  if (allow_links)
+    r.checkKeys(n, ctx, {"links", "kp", "kd", "kp_h", "kd_h", "mu"});
+  else
+    r.checkKeys(n, ctx, {"kp", "kd", "kp_h", "kd_h", "mu"});
+  if (n["kp"]) c.kp = nonNegative(r, n["kp"], ctx + ".kp");
+  if (n["kd"]) c.kd = nonNegative(r, n["kd"], ctx + ".kd");
+  if (n["kp_h"]) c.kp_h = nonNegative(r, n["kp_h"], ctx + ".kp_h");
+  if (n["kd_h"]) c.kd_h = nonNegative(r, n["kd_h"], ctx + ".kd_h");
+  if (n["mu"]) c.mu = nonNegative(r, n["mu"], ctx + ".mu");
+}
+
+}  // namespace
+
+Overlay readOverlay(const std::string& path) {
+  const YamlReader r(path);
+  const YAML::Node& root = r.root();
+  r.checkKeys(root, "", {"urdf", "fixed_base", "package_paths", "geometry", "joints", "mirror", "feet",
+                         "contact", "postures"});
+  Overlay o;
+  o.path = path;
+  if (!root["urdf"]) r.fail(root, "urdf", "missing: the overlay must name its URDF");
+  o.urdf = r.toPath(root["urdf"], "urdf");
+  if (root["fixed_base"]) o.fixed_base = r.toBool(root["fixed_base"], "fixed_base");
+
+  if (const auto pp = root["package_paths"]) {
+    r.requireMap(pp, "package_paths");
+    for (const auto& kv : pp) {
+      const std::string name = kv.first.as<std::string>();
+      o.package_paths[name] = r.toPath(kv.second, "package_paths." + name);
+    }
+  }
+
+  if (const auto g = root["geometry"]) {
+    r.checkKeys(g, "geometry", {"spacing", "link_spacing"});
+    if (g["spacing"]) {
+      o.spacing = r.toDouble(g["spacing"], "geometry.spacing");
+      if (*o.spacing <= 0) r.fail(g["spacing"], "geometry.spacing", "must be positive");
+    }
+    if (const auto ls = g["link_spacing"]) {
+      r.requireMap(ls, "geometry.link_spacing");
+      for (const auto& kv : ls) {
+        const std::string pat = kv.first.as<std::string>();
+        const std::string key = "geometry.link_spacing." + pat;
+        const double v = r.toDouble(kv.second, key);
+        if (v <= 0) r.fail(kv.second, key, "must be positive");
+        o.link_spacing.push_back({pat, v, YamlReader::line(kv.first)});
+      }
+    }
+  }
+
+  if (const auto j = root["joints"]) {
+    r.requireMap(j, "joints");
+    for (const auto& kv : j) {
+      OverlayJointRule rule;
+      rule.pattern = kv.first.as<std::string>();
+      rule.line = YamlReader::line(kv.first);
+      const std::string ctx = "joints." + rule.pattern;
+      r.checkKeys(kv.second, ctx, {"armature", "damping", "kp", "kd"});
+      if (kv.second["armature"]) rule.armature = nonNegative(r, kv.second["armature"], ctx + ".armature");
+      if (kv.second["damping"]) rule.damping = nonNegative(r, kv.second["damping"], ctx + ".damping");
+      if (kv.second["kp"]) rule.kp = nonNegative(r, kv.second["kp"], ctx + ".kp");
+      if (kv.second["kd"]) rule.kd = nonNegative(r, kv.second["kd"], ctx + ".kd");
+      o.joint_rules.push_back(rule);
+    }
+  }
+
+  if (const auto m = root["mirror"]) {
+    if (!m.IsSequence()) r.fail(m, "mirror", "expected a list of [left, right] or [left, right, sign]");
+    for (const auto& item : m) {
+      if (!item.IsSequence() || item.size() < 2 || item.size() > 3)
+        r.fail(item, "mirror", "expected [left, right] or [left, right, sign]");
+      OverlayMirrorPair p;
+      p.left = r.toString(item[0], "mirror");
+      p.right = r.toString(item[1], "mirror");
+      p.line = YamlReader::line(item);
+      if (item.size() == 3) {
+        p.sign = r.toDouble(item[2], "mirror");
+        if (*p.sign != 1.0 && *p.sign != -1.0) r.fail(item[2], "mirror", "sign must be 1 or -1");
+      }
+      o.mirror.push_back(p);
+    }
+  }
+
+  if (const auto f = root["feet"]) {
+    r.checkKeys(f, "feet", {"left", "right"});
+    o.feet_line = YamlReader::line(f);
+    if (!f["left"] || !f["right"]) r.fail(f, "feet", "needs both left and right");
+    o.left_foot = r.toString(f["left"], "feet.left");
+    o.right_foot = r.toString(f["right"], "feet.right");
+  }
+
+  if (const auto c = root["contact"]) {
+    r.checkKeys(c, "contact", {"default", "groups"});
+    if (c["default"]) readContact(r, c["default"], "contact.default", o.contact_default, false);
+    if (const auto g = c["groups"]) {
+      r.requireMap(g, "contact.groups");
+      for (const auto& kv : g) {
+        OverlayContactGroup grp;
+        grp.name = kv.first.as<std::string>();
+        grp.line = YamlReader::line(kv.first);
+        const std::string ctx = "contact.groups." + grp.name;
+        if (grp.name == "default") r.fail(kv.first, ctx, "'default' is reserved; use contact.default");
+        readContact(r, kv.second, ctx, grp.params, true);
+        if (!kv.second["links"]) r.fail(kv.second, ctx + ".links", "missing: which links form the group");
+        grp.link_patterns = r.toStringList(kv.second["links"], ctx + ".links");
+        o.contact_groups.push_back(grp);
+      }
+    }
+  }
+
+  if (const auto p = root["postures"]) {
+    r.requireMap(p, "postures");
+    for (const auto& kv : p) {
+      OverlayPosture post;
+      post.name = kv.first.as<std::string>();
+      post.line = YamlReader::line(kv.first);
+      const std::string ctx = "postures." + post.name;
+      if (kv.second.IsNull()) {
+        o.postures.push_back(post);
+        continue;
+      }
+      r.requireMap(kv.second, ctx);
+      for (const auto& jv : kv.second) {
+        const std::string joint = jv.first.as<std::string>();
+        post.values.emplace_back(joint, r.toDouble(jv.second, ctx + "." + joint));
+        post.lines.push_back(YamlReader::line(jv.first));
+      }
+      o.postures.push_back(post);
+    }
+  }
+  return o;
+}
+
+}  // namespace simplan

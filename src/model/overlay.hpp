@@ -1,0 +1,72 @@
+#pragma once
+// The robot overlay as written in its YAML file, before it is matched against a URDF. Entries keep
+// their line so that a name that matches nothing can be reported where it was written.
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "simplan/model.hpp"
+
+namespace simplan {
+
+struct OverlayJointRule {
+  std::string pattern;  // "default" or a joint-name glob
+  int line = 0;
+  std::optional<double> armature, damping, kp, kd;
+};
+
+struct OverlayMirrorPair {
+  std::string left, right;
+  std::optional<double> sign;
+  int line = 0;
+};
+
+struct OverlayContact {
+  std::optional<double> kp, kd, kp_h, kd_h, mu;
+  ContactParams applyTo(ContactParams base) const;
+};
+
+struct OverlayContactGroup {
+  std::string name;
+  std::vector<std::string> link_patterns;
+  OverlayContact params;
+  int line = 0;
+};
+
+struct OverlayPosture {
+  std::string name;
+  std::vector<std::pair<std::string, double>> values;
+  std::vector<int> lines;
+  int line = 0;
+};
+
+struct OverlayPattern {
+  std::string pattern;
+  double value = 0;
+  int line = 0;
+};
+
+struct Overlay {
+  std::string path;
+  std::string urdf;  // resolved against the overlay's folder
+  std::optional<bool> fixed_base;
+  std::map<std::string, std::string> package_paths;
+  std::optional<double> spacing;
+  std::vector<OverlayPattern> link_spacing;
+  std::vector<OverlayJointRule> joint_rules;
+  std::vector<OverlayMirrorPair> mirror;
+  std::string left_foot, right_foot;
+  int feet_line = 0;
+  OverlayContact contact_default;
+  std::vector<OverlayContactGroup> contact_groups;
+  std::vector<OverlayPosture> postures;
+};
+
+// Throws Error(file, line, key, ...) on a syntax error, unknown key or wrong type.
+Overlay readOverlay(const std::string& path);
+
+// Shell-glob match of a whole name.
+bool globMatch(const std::string& pattern, const std::string& name);
+
+}  // namespace simplan

@@ -1,0 +1,112 @@
+// The binary as a user meets it: exit codes, one-line errors, and `fd` agreeing with the library.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "simplan/dynamics.hpp"
+#include "simplan/robot_loader.hpp"
+#include "test_util.hpp"
+
+namespace fs = std::filesystem;
+
+namespace simplan {
+namespace {
+
+const std::string kBin = SIMPLAN_BINARY;
+
+std::string tempFile(const std::string& name, const std::string& text) {
+  const fs::path dir = fs::temp_directory_path() / ("simplan_cli_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::ofstream(dir / name) << text;
+  return (dir / name).string();
+}
+
+int lines(const std::string& s) {
+  int n = 0;
+  for (char c : s) n += c == '\n';
+  return n;
+}
+
+void expectOneLineError(const test::CommandResult& r, const std::string& must_contain) {
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_EQ(lines(r.output), 1) << r.output;
+  EXPECT_EQ(r.output.rfind("error: ", 0), 0u) << r.output;
+  EXPECT_NE(r.output.find(must_contain), std::string::npos) << r.output;
+}
+
+TEST(Cli, InfoPrintsCountsOfABundledRobot) {
+  const auto r = test::run(kBin + " info humanoid32 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto j = nlohmann::json::parse(r.output);
+  const Model m = loadRobot("humanoid32");
+  EXPECT_EQ(j["dof"], m.nj());
+  EXPECT_EQ(j["vertices"], m.nvertex());
+  EXPECT_NEAR(j["total_mass"].get<double>(), m.totalMass(), 1e-12);
+  const auto text = test::run(kBin + " info humanoid32");
+  EXPECT_EQ(text.exit_code, 0);
+  EXPECT_NE(text.output.find("DoF          " + std::to_string(m.nj())), std::string::npos) << text.output;
+}
+
+TEST(Cli, MalformedUrdfIsOneLineWithFileAndLine) {
+  const std::string f = tempFile("bad.urdf", "<robot name=\"x\">\n<link name=\"a\">\n</robot>\n");
+  expectOneLineError(test::run(kBin + " info " + f), f + ":");
+}
+
+TEST(Cli, MissingFileIsOneLine) {
+  expectOneLineError(test::run(kBin + " info /no/such/robot.urdf"), "/no/such/robot.urdf");
+  expectOneLineError(test::run(kBin + " info no_such_robot_name"), "no bundled robot");
+}
+
+TEST(Cli, BadOverlayKeyIsOneLineWithLineAndKey) {
+  const Model m = loadRobot("biped12");
+  const std::string f = tempFile("bad.yaml", "urdf: " + m.urdf_path + "\ncontact:\n  default: {mu: 0.5, muu: 1}\n");
+  expectOneLineError(test::run(kBin + " info " + f), f + ":3: 'contact.default.muu'");
+}
+
+TEST(Cli, UnknownOptionExitsWithTwo) {
+  const auto r = test::run(kBin + " info humanoid32 --no-such-flag");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+}
+
+TEST(Cli, FdMatchesLibraryAba) {
+  const Model m = loadRobot("biped12");
+  std::mt19937 rng(11);
+  const auto s = test::randomState(m, rng);
+  nlohmann::json state;
+  for (const Joint& j : m.joints) {
+    state["q"][j.name] = s.q[j.q_index];
+    state["v"][j.name] = s.v[j.v_index];
+    state["tau"][j.name] = s.tau[j.v_index];
+  }
+  const Eigen::Quaterniond quat(s.q[6], s.q[3], s.q[4], s.q[5]);
+  state["base"] = {{"position", {s.q[0], s.q[1], s.q[2]}},
+                   {"quaternion_wxyz", {quat.w(), quat.x(), quat.y(), quat.z()}},
+                   {"linear_velocity", {s.v[0], s.v[1], s.v[2]}},
+                   {"angular_velocity", {s.v[3], s.v[4], s.v[5]}}};
+  const std::string f = tempFile("state.json", state.dump());
+  const auto r = test::run(kBin + " fd biped12 --state " + f + " 2>/dev/null");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto out = nlohmann::json::parse(r.output);
+
+  VecX tau = s.tau;
+  tau.head<6>().setZero();
+  for (const Joint& j : m.joints) tau[j.v_index] -= j.damping * s.v[j.v_index];
+  Data d(m);
+  const VecX qdd = aba(m, d, s.q, s.v, tau);
+  // fd renormalises the quaternion it reads, which moves the last bits.
+  for (const Joint& j : m.joints)
+    EXPECT_NEAR(out["qdd"][j.name].get<double>(), qdd[j.v_index], 1e-10 * std::max(1.0, std::abs(qdd[j.v_index])))
+        << j.name;
+  for (int i = 0; i < 3; ++i)
+    EXPECT_NEAR(out["base"]["linear_acceleration_root"][i].get<double>(), qdd[i], 1e-10 * std::max(1.0, std::abs(qdd[i])));
+
+  const std::string bad = tempFile("badstate.json", R"({"q": {"no_such_joint": 1}})");
+  expectOneLineError(test::run(kBin + " fd biped12 --state " + bad), "q.no_such_joint");
+  const std::string typo = tempFile("typo.json", R"({"qq": {}})");
+  expectOneLineError(test::run(kBin + " fd biped12 --state " + typo), "'qq'");
+}
+
+}  // namespace
+}  // namespace simplan

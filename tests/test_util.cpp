@@ -1,0 +1,61 @@
+#include "test_util.hpp"
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <sys/wait.h>
+
+namespace simplan::test {
+
+std::string sharedRobotsDir() {
+  const auto p = std::filesystem::path(SIMPLAN_SOURCE_DIR) / ".." / "shared" / "robots";
+  return std::filesystem::is_directory(p) ? p.lexically_normal().string() : "";
+}
+
+std::vector<std::string> bundledRobots() { return {"humanoid32", "biped12", "humanoid33"}; }
+
+State randomState(const Model& model, std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  State s;
+  s.q = model.neutral();
+  s.v = VecX::Zero(model.nv);
+  s.tau = VecX::Zero(model.nv);
+  if (model.floating_base) {
+    s.q.head<3>() = Vec3(u(rng), u(rng), 1.0 + u(rng));
+    Eigen::Quaterniond quat(u(rng), u(rng), u(rng), u(rng));
+    quat.normalize();
+    s.q.segment<4>(3) = quat.coeffs();
+    for (int i = 0; i < 6; ++i) s.v[i] = 2.0 * u(rng);
+    for (int i = 0; i < 6; ++i) s.tau[i] = 20.0 * u(rng);
+  }
+  for (const Joint& jt : model.joints) {
+    const double lo = std::isfinite(jt.lower) ? jt.lower : -M_PI;
+    const double hi = std::isfinite(jt.upper) ? jt.upper : M_PI;
+    s.q[jt.q_index] = lo + (hi - lo) * 0.5 * (1.0 + u(rng));
+    s.v[jt.v_index] = 3.0 * u(rng);
+    s.tau[jt.v_index] = 10.0 * u(rng);
+  }
+  return s;
+}
+
+CommandResult run(const std::string& command) {
+  CommandResult r{-1, ""};
+  FILE* p = popen((command + " 2>&1").c_str(), "r");
+  if (!p) return r;
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.output.append(buf.data(), n);
+  const int status = pclose(p);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+double maxRelativeError(const VecX& a, const VecX& b, double floor) {
+  double e = 0;
+  for (Eigen::Index i = 0; i < a.size(); ++i)
+    e = std::max(e, std::abs(a[i] - b[i]) / std::max(std::abs(b[i]), floor));
+  return e;
+}
+
+}  // namespace simplan::test

@@ -1,0 +1,33 @@
+#pragma once
+// Shared test helpers: where the test data lives, random states, running the CLI.
+#include <random>
+#include <string>
+
+#include "simplan/model.hpp"
+
+namespace simplan::test {
+
+// ../shared/robots beside the project, or "" when absent (tests then GTEST_SKIP with a message).
+std::string sharedRobotsDir();
+
+// The bundled robots (problems/robots/NAME/NAME.yaml).
+std::vector<std::string> bundledRobots();
+
+// A state with joint values inside their limits (continuous joints in [-pi, pi]), velocities of a
+// few rad/s, a random root pose and twist; deterministic for a given seed.
+struct State {
+  VecX q, v, tau;
+};
+State randomState(const Model& model, std::mt19937& rng);
+
+// Runs `command` in a shell; returns the exit code and stderr+stdout.
+struct CommandResult {
+  int exit_code;
+  std::string output;
+};
+CommandResult run(const std::string& command);
+
+// Max |a - b| / max(|b|, floor) over entries.
+double maxRelativeError(const VecX& a, const VecX& b, double floor = 1.0);
+
+}  // namespace simplan::test
