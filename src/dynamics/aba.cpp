@@ -24,9 +24,10 @@ const VecX& aba(const Model& model, Data& data, const VecX& q, const VecX& v, co
       data.vel[b] = data.vel[body.parent] + vj;
       data.c[b] = crossMotion(data.vel[b], vj);
     }
-    data.I[b] = detail::worldInertia(body, data.oMb[b]);
-    data.IA[b] = data.I[b];
-    data.pA[b] = crossForce(data.vel[b], data.I[b] * data.vel[b]);
+    Mat6& IA = data.IA[b];
+    detail::worldInertia(body, data.oMb[b], IA);
+    const Vec6& vb = data.vel[b];
+    data.pA[b] = crossForce(vb, IA * vb);
     if (fext) data.pA[b] -= (*fext)[b];
   }
 
@@ -34,24 +35,41 @@ const VecX& aba(const Model& model, Data& data, const VecX& q, const VecX& v, co
     const Body& body = model.bodies[b];
     const Joint& jt = model.joints[body.joint];
     const Vec6& S = data.S[b];
-    data.U[b] = data.IA[b] * S;
-    data.D[b] = S.dot(data.U[b]) + jt.armature;
-    data.u[b] = tau[jt.v_index] - S.dot(data.pA[b]);
-    const double Dinv = 1.0 / data.D[b];
-    const Mat6 Ia = data.IA[b] - data.U[b] * (data.U[b].transpose() * Dinv);
-    data.IA[body.parent] += Ia;
-    data.pA[body.parent] += data.pA[b] + Ia * data.c[b] + data.U[b] * (data.u[b] * Dinv);
+    const Mat6& IA = data.IA[b];
+    Vec6& U = data.U[b];
+    U.noalias() = IA * S;
+    const double D = S.dot(U) + jt.armature;
+    const double Dinv = 1.0 / D;
+    const double u = tau[jt.v_index] - S.dot(data.pA[b]);
+    data.D[b] = D;
+    data.u[b] = u;
+    // Ia = IA - U U^T / D; the parent gets Ia and pA + Ia c + U u / D, with Ia c expanded so that
+    // Ia is never formed on its own.
+    const Vec6& cb = data.c[b];
+    const Vec6 IAc = IA * cb;
+    const double k = (u - U.dot(cb)) * Dinv;
+    data.pA[body.parent] += data.pA[b] + IAc + U * k;
+    const Vec6 UD = U * Dinv;
+    data.IA[body.parent] += IA;
+    data.IA[body.parent].noalias() -= UD * U.transpose();
   }
 
   Vec6 a_w = Vec6::Zero();
   a_w.tail<3>() = -model.gravity;
   if (model.floating_base) {
-    // The free joint's axes are the columns of S_root; qdd_base = D0^-1 (tau_base - S0^T (pA + IA a_w)).
-    const Eigen::Matrix<double, 6, 6> U0 = data.IA[0] * data.S_root;
-    const Eigen::Matrix<double, 6, 6> D0 = data.S_root.transpose() * U0;
-    const Vec6 u0 = tau.head<6>() - data.S_root.transpose() * (data.pA[0] + data.IA[0] * a_w);
-    data.qdd.head<6>() = D0.llt().solve(u0);
-    data.acc[0] = a_w + data.S_root * data.qdd.head<6>();
+    // The free joint's axes are the columns of S0 (invertible): S0^T IA S0 qdd = tau_b - S0^T (pA + IA a_w)
+    // gives y = a_w + S0 qdd = IA^-1 (S0^-T tau_b - pA), one symmetric 6x6 solve.
+    const Mat3& R = data.oMb[0].R;
+    const Vec3& p = data.oMb[0].p;
+    Vec6 f;  // S0^-T tau_b: the root-frame wrench [force; moment] as a world spatial force
+    f.tail<3>() = R * tau.head<3>();
+    f.head<3>() = R * tau.segment<3>(3) + p.cross(f.tail<3>());
+    const Vec6 y = data.IA[0].llt().solve(f - data.pA[0]);
+    data.acc[0] = y;
+    // qdd = S0^-1 (y - a_w): w = R^T ang, v = R^T (lin - p x ang).
+    const Vec6 a = y - a_w;
+    data.qdd.segment<3>(3) = R.transpose() * a.head<3>();
+    data.qdd.head<3>() = R.transpose() * (a.tail<3>() - p.cross(a.head<3>()));
   } else {
     data.acc[0] = a_w;
   }

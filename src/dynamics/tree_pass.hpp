@@ -57,8 +57,26 @@ inline void bodyPose(const Model& model, Data& data, const VecX& q, int b) {
   }
 }
 
+// The body's spatial inertia at the world origin, written block by block: cheaper than forming
+// the skew products of spatialInertia().
+inline void worldInertia(const Body& body, const Pose& X, Mat6& I) {
+  const double m = body.mass;
+  const Vec3 c = X.R * body.com + X.p;
+  const Mat3 Ic = X.R * body.inertia * X.R.transpose();
+  const Vec3 mc = m * c;
+  I.topLeftCorner<3, 3>() = Ic - mc * c.transpose();
+  I.topLeftCorner<3, 3>().diagonal().array() += mc.dot(c);
+  I(0, 3) = 0, I(0, 4) = -mc.z(), I(0, 5) = mc.y();
+  I(1, 3) = mc.z(), I(1, 4) = 0, I(1, 5) = -mc.x();
+  I(2, 3) = -mc.y(), I(2, 4) = mc.x(), I(2, 5) = 0;
+  I.bottomLeftCorner<3, 3>() = I.topRightCorner<3, 3>().transpose();
+  I.bottomRightCorner<3, 3>() = m * Mat3::Identity();
+}
+
 inline Mat6 worldInertia(const Body& body, const Pose& X) {
-  return spatialInertia(body.mass, X * body.com, X.R * body.inertia * X.R.transpose());
+  Mat6 I;
+  worldInertia(body, X, I);
+  return I;
 }
 
 }  // namespace simplan::detail
