@@ -8,12 +8,14 @@ add_executable(simplan_tests
   robot_loader_test.cpp
   dynamics_test.cpp
   cli_test.cpp
+  oracle/urdf_for_mujoco.cpp
+  mujoco_oracle_test.cpp
 )
 target_include_directories(simplan_tests PRIVATE ${CMAKE_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(simplan_tests PRIVATE
   SIMPLAN_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   SIMPLAN_BINARY="$<TARGET_FILE:simplan>")
 target_link_libraries(simplan_tests PRIVATE simplan_core tinyxml2::tinyxml2 Qhull::qhull_r assimp::assimp
-  GTest::gtest_main)
+  mujoco::mujoco GTest::gtest_main)
 add_dependencies(simplan_tests simplan)
 gtest_discover_tests(simplan_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)

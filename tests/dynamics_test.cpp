@@ -198,7 +198,9 @@ TEST_P(DynamicsTest, PassiveRobotInZeroGravityConservesEnergyAndMomentum) {
   EXPECT_GT(e0, 1e-3);
   EXPECT_NEAR(e1, e0, 1e-6 * e0);
   // A fixed base takes up momentum; only a floating robot keeps it.
-  if (m.floating_base) EXPECT_LT((h1 - h0).norm(), 1e-6 * std::max(1.0, h0.norm()));
+  if (m.floating_base) {
+    EXPECT_LT((h1 - h0).norm(), 1e-6 * std::max(1.0, h0.norm()));
+  }
 }
 
 TEST_P(DynamicsTest, FreeFallGainsMomentumAtMassTimesGravity) {

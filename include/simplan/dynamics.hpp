@@ -15,8 +15,9 @@ namespace simplan {
 struct Data {
   explicit Data(const Model& model);
 
-  // forwardKinematics
-  std::vector<Pose> oMb;  // (nbody) body frame in world
+  // forwardKinematics writes oMb; every algorithm writes oMj, S and (given v) vel.
+  std::vector<Pose> oMb;  // (nbody) body (URDF link) frame in world
+  std::vector<Pose> oMj;  // (nbody) joint frame in world (Body::jQ; for the root, the root frame)
   std::vector<Vec6> S;    // (nbody) joint motion axis of each body's joint, world frame (root: unused)
   std::vector<Vec6> vel;  // (nbody) spatial velocity
   Mat6 S_root;            // (6 x 6) maps root-frame base velocity to world frame (floating base)

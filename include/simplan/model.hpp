@@ -62,6 +62,14 @@ struct Body {
   int vertex_begin = 0, vertex_end = 0;
   geometry::Sphere bound;     // encloses the vertices (broad phase)
   geometry::ConvexHull hull;  // of the vertices (self-collision)
+
+  // Derived by Model::finalize(): the body seen from its joint frame, whose origin is the body
+  // origin and whose z axis is the joint axis. The dynamics work in joint frames because a rotation
+  // about z costs 12 multiplications where one about a general axis costs a full 3x3 product.
+  Mat3 jQ = Mat3::Identity();  // joint-frame axes in the body frame (jQ e_z = axis)
+  Pose jtree;                  // joint frame in the parent's joint frame with the joint at zero
+  Vec3 jcom = Vec3::Zero();    // com in the joint frame
+  Mat3 jinertia = Mat3::Zero();  // inertia about com in joint-frame axes
 };
 
 // Every URDF link, merged or not, keeps a named frame on the body that carries it.
@@ -133,6 +141,9 @@ struct Model {
   int jointIndex(const std::string& name) const;
   int frameIndex(const std::string& name) const;
   int bodyIndex(const std::string& name) const;
+
+  // Recomputes the derived joint-frame fields of every body; call after editing bodies.
+  void finalize();
 
   // The neutral configuration: root at the origin with identity orientation, every joint at 0
   // (clamped into its limits).

@@ -99,7 +99,7 @@ int runFd(const FdArgs& args) {
   for (const Joint& jt : model.joints) joints[jt.name] = qdd[jt.v_index];
   out["qdd"] = joints;
   if (model.floating_base) {
-    const Mat3 R = data.oMb[0].R;
+    const Mat3 R = data.oMj[0].R;  // the root joint frame is the root frame
     const Vec3 dv = qdd.head<3>(), dw = qdd.segment<3>(3);
     const Vec3 w = v.segment<3>(3), lin = v.head<3>();
     // Classical acceleration of the root origin in the world: d/dt (R v) = R (dv + w x v).

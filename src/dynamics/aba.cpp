@@ -25,7 +25,7 @@ const VecX& aba(const Model& model, Data& data, const VecX& q, const VecX& v, co
       data.c[b] = crossMotion(data.vel[b], vj);
     }
     Mat6& IA = data.IA[b];
-    detail::worldInertia(body, data.oMb[b], IA);
+    detail::worldInertia(body, data.oMj[b], IA);
     const Vec6& vb = data.vel[b];
     data.pA[b] = crossForce(vb, IA * vb);
     if (fext) data.pA[b] -= (*fext)[b];
@@ -59,8 +59,8 @@ const VecX& aba(const Model& model, Data& data, const VecX& q, const VecX& v, co
   if (model.floating_base) {
     // The free joint's axes are the columns of S0 (invertible): S0^T IA S0 qdd = tau_b - S0^T (pA + IA a_w)
     // gives y = a_w + S0 qdd = IA^-1 (S0^-T tau_b - pA), one symmetric 6x6 solve.
-    const Mat3& R = data.oMb[0].R;
-    const Vec3& p = data.oMb[0].p;
+    const Mat3& R = data.oMj[0].R;
+    const Vec3& p = data.oMj[0].p;
     Vec6 f;  // S0^-T tau_b: the root-frame wrench [force; moment] as a world spatial force
     f.tail<3>() = R * tau.head<3>();
     f.head<3>() = R * tau.segment<3>(3) + p.cross(f.tail<3>());

@@ -7,7 +7,7 @@ namespace simplan {
 const MatX& crba(const Model& model, Data& data, const VecX& q) {
   const int nb = model.nbody();
   forwardKinematics(model, data, q);
-  for (int b = 0; b < nb; ++b) data.Ic[b] = detail::worldInertia(model.bodies[b], data.oMb[b]);
+  for (int b = 0; b < nb; ++b) data.Ic[b] = detail::worldInertia(model.bodies[b], data.oMj[b]);
 
   MatX& M = data.M;
   for (int b = nb - 1; b > 0; --b) {

@@ -9,7 +9,7 @@ const Vec3& centerOfMass(const Model& model, Data& data, const VecX& q) {
   double mass = 0;
   for (int b = 0; b < model.nbody(); ++b) {
     const Body& body = model.bodies[b];
-    moment += body.mass * (data.oMb[b] * body.com);
+    moment += body.mass * (data.oMj[b] * body.jcom);
     mass += body.mass;
   }
   data.mass = mass;
@@ -21,7 +21,7 @@ const Vec6& momentum(const Model& model, Data& data, const VecX& q, const VecX& 
   forwardKinematics(model, data, q, v);
   data.momentum.setZero();
   for (int b = 0; b < model.nbody(); ++b)
-    data.momentum += detail::worldInertia(model.bodies[b], data.oMb[b]) * data.vel[b];
+    data.momentum += detail::worldInertia(model.bodies[b], data.oMj[b]) * data.vel[b];
   return data.momentum;
 }
 
@@ -29,7 +29,7 @@ double kineticEnergy(const Model& model, Data& data, const VecX& q, const VecX& 
   forwardKinematics(model, data, q, v);
   double e = 0;
   for (int b = 0; b < model.nbody(); ++b)
-    e += 0.5 * data.vel[b].dot(detail::worldInertia(model.bodies[b], data.oMb[b]) * data.vel[b]);
+    e += 0.5 * data.vel[b].dot(detail::worldInertia(model.bodies[b], data.oMj[b]) * data.vel[b]);
   for (const Joint& jt : model.joints) e += 0.5 * jt.armature * v[jt.v_index] * v[jt.v_index];
   return e;
 }

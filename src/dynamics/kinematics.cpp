@@ -5,6 +5,7 @@ namespace simplan {
 Data::Data(const Model& model) {
   const int nb = model.nbody();
   oMb.resize(nb);
+  oMj.resize(nb);
   S.assign(nb, Vec6::Zero());
   vel.assign(nb, Vec6::Zero());
   S_root.setZero();
@@ -23,9 +24,17 @@ Data::Data(const Model& model) {
   M = MatX::Zero(model.nv, model.nv);
 }
 
+namespace {
+void bodyFrames(const Model& model, Data& data) {
+  for (int b = 0; b < model.nbody(); ++b)
+    data.oMb[b] = Pose(data.oMj[b].R * model.bodies[b].jQ.transpose(), data.oMj[b].p);
+}
+}  // namespace
+
 void forwardKinematics(const Model& model, Data& data, const VecX& q) {
   detail::rootPose(model, data, q);
   for (int b = 1; b < model.nbody(); ++b) detail::bodyPose(model, data, q, b);
+  bodyFrames(model, data);
 }
 
 void forwardKinematics(const Model& model, Data& data, const VecX& q, const VecX& v) {
@@ -36,6 +45,7 @@ void forwardKinematics(const Model& model, Data& data, const VecX& q, const VecX
     const Body& body = model.bodies[b];
     data.vel[b] = data.vel[body.parent] + data.S[b] * v[model.joints[body.joint].v_index];
   }
+  bodyFrames(model, data);
 }
 
 Pose framePose(const Model& model, const Data& data, int frame) {

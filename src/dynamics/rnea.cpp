@@ -26,7 +26,7 @@ const VecX& rnea(const Model& model, Data& data, const VecX& q, const VecX& v, c
       data.vel[b] = data.vel[body.parent] + vj;
       data.acc[b] = data.acc[body.parent] + data.S[b] * a[vi] + crossMotion(data.vel[b], vj);
     }
-    data.I[b] = detail::worldInertia(body, data.oMb[b]);
+    data.I[b] = detail::worldInertia(body, data.oMj[b]);
     data.f[b] = data.I[b] * data.acc[b] + crossForce(data.vel[b], data.I[b] * data.vel[b]);
     if (fext) data.f[b] -= (*fext)[b];
   }

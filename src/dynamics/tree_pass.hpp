@@ -7,18 +7,9 @@
 
 namespace simplan::detail {
 
-inline Mat3 axisRotation(const Vec3& a, double angle) {
-  const double s = std::sin(angle), c = std::cos(angle), t = 1 - c;
-  Mat3 R;
-  R << t * a.x() * a.x() + c, t * a.x() * a.y() - s * a.z(), t * a.x() * a.z() + s * a.y(),
-      t * a.x() * a.y() + s * a.z(), t * a.y() * a.y() + c, t * a.y() * a.z() - s * a.x(),
-      t * a.x() * a.z() - s * a.y(), t * a.y() * a.z() + s * a.x(), t * a.z() * a.z() + c;
-  return R;
-}
-
 // Root pose from q and the map from root-frame base velocity [v; w] to a world spatial velocity.
 inline void rootPose(const Model& model, Data& data, const VecX& q) {
-  Pose& X = data.oMb[0];
+  Pose& X = data.oMj[0];
   if (!model.floating_base) {
     X = Pose();
     return;
@@ -33,36 +24,42 @@ inline void rootPose(const Model& model, Data& data, const VecX& q) {
   data.S_root.bottomRightCorner<3, 3>() = skew(X.p) * X.R;
 }
 
-// Pose and world joint axis of body b (b >= 1) from its parent's pose.
+// Joint-frame pose and world joint axis of body b (b >= 1) from its parent's joint frame.
 inline void bodyPose(const Model& model, Data& data, const VecX& q, int b) {
   const Body& body = model.bodies[b];
   const Joint& jt = model.joints[body.joint];
-  const Pose& P = data.oMb[body.parent];
-  Pose& X = data.oMb[b];
+  const Pose& P = data.oMj[body.parent];
+  Pose& X = data.oMj[b];
   const double qj = q[jt.q_index];
-  const Mat3 Rpt = P.R * body.tree.R;
-  X.p = P.R * body.tree.p + P.p;
+  const Mat3 M = P.R * body.jtree.R;  // the joint frame at q = 0
+  X.p = P.R * body.jtree.p + P.p;
+  const Vec3 a = M.col(2);
   Vec6& S = data.S[b];
   if (jt.type == JointType::Prismatic) {
-    X.R = Rpt;
-    const Vec3 a = Rpt * body.axis;
+    X.R = M;
     X.p += a * qj;
     S.head<3>().setZero();
     S.tail<3>() = a;
   } else {
-    X.R = Rpt * axisRotation(body.axis, qj);
-    const Vec3 a = Rpt * body.axis;  // the axis is fixed by its own rotation
+    const double s = std::sin(qj), c = std::cos(qj);
+    X.R.col(0) = c * M.col(0) + s * M.col(1);
+    X.R.col(1) = c * M.col(1) - s * M.col(0);
+    X.R.col(2) = a;
     S.head<3>() = a;
     S.tail<3>() = X.p.cross(a);
   }
 }
 
-// The body's spatial inertia at the world origin, written block by block: cheaper than forming
+// The body's spatial inertia at the world origin, from its joint-frame pose X, written block by block: cheaper than forming
 // the skew products of spatialInertia().
 inline void worldInertia(const Body& body, const Pose& X, Mat6& I) {
   const double m = body.mass;
-  const Vec3 c = X.R * body.com + X.p;
-  const Mat3 Ic = X.R * body.inertia * X.R.transpose();
+  const Vec3 c = X.R * body.jcom + X.p;
+  const Mat3 RI = X.R * body.jinertia;
+  Mat3 Ic;  // R I R^T, upper triangle computed, lower copied
+  for (int i = 0; i < 3; ++i)
+    for (int j = i; j < 3; ++j) Ic(i, j) = RI.row(i).dot(X.R.row(j));
+  Ic(1, 0) = Ic(0, 1), Ic(2, 0) = Ic(0, 2), Ic(2, 1) = Ic(1, 2);
   const Vec3 mc = m * c;
   I.topLeftCorner<3, 3>() = Ic - mc * c.transpose();
   I.topLeftCorner<3, 3>().diagonal().array() += mc.dot(c);

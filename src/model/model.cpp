@@ -38,6 +38,19 @@ int Model::bodyIndex(const std::string& n) const {
   return -1;
 }
 
+void Model::finalize() {
+  for (Body& b : bodies) {
+    b.jQ = b.parent < 0 ? Mat3::Identity()
+                        : Eigen::Quaterniond::FromTwoVectors(Vec3::UnitZ(), b.axis).toRotationMatrix();
+    b.jcom = b.jQ.transpose() * b.com;
+    b.jinertia = b.jQ.transpose() * b.inertia * b.jQ;
+    if (b.parent >= 0) {
+      const Mat3& Qp = bodies[b.parent].jQ;
+      b.jtree = Pose(Qp.transpose() * b.tree.R * b.jQ, Qp.transpose() * b.tree.p);
+    }
+  }
+}
+
 VecX Model::neutral() const {
   VecX q = VecX::Zero(nq);
   if (floating_base) q[6] = 1.0;  // quaternion w

@@ -466,6 +466,7 @@ Model Loader::load() {
                       "' and all links beyond it are massless); add an <inertial> or an armature in the overlay");
   }
   if (m_.floating_base && subtree[0] <= 0) throw Error(file_, 0, "", "a floating robot of zero total mass");
+  m_.finalize();
   return std::move(m_);
 }
 
