@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "dynamics/sincos.hpp"
 #include "simplan/dynamics.hpp"
 #include "simplan/error.hpp"
 #include "simplan/robot_loader.hpp"
@@ -242,6 +243,28 @@ TEST(Integrate, KeepsQuaternionUnitAndMatchesExponentialMap) {
   const Eigen::Quaterniond quat(out[6], out[3], out[4], out[5]);
   EXPECT_NEAR(quat.norm(), 1.0, 1e-15);
   EXPECT_NEAR(quat.toRotationMatrix()(0, 1), -1.0, 1e-12);  // rotated by pi/2 about z
+}
+
+}  // namespace
+}  // namespace simplan
+
+namespace simplan {
+namespace {
+
+TEST(SincosBatch, MatchesLibmToAnUlp) {
+  std::mt19937 rng(12);
+  std::uniform_real_distribution<double> u(-60.0, 60.0);
+  std::vector<double> x(20000), s(x.size()), c(x.size());
+  for (double& xi : x) xi = u(rng);
+  // Quadrant boundaries and signed zero, where a reduction error would show first.
+  for (int k = -8; k <= 8; ++k) x.push_back(k * M_PI / 4), x.push_back(std::nextafter(k * M_PI / 4, 1e9));
+  x.push_back(-0.0);
+  s.resize(x.size()), c.resize(x.size());
+  detail::sincosBatch(x.data(), s.data(), c.data(), static_cast<int>(x.size()));
+  for (size_t i = 0; i < x.size(); ++i) {
+    EXPECT_NEAR(s[i], std::sin(x[i]), 2.3e-16) << x[i];
+    EXPECT_NEAR(c[i], std::cos(x[i]), 2.3e-16) << x[i];
+  }
 }
 
 }  // namespace

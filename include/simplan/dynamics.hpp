@@ -19,6 +19,7 @@ struct Data {
   std::vector<Pose> oMb;  // (nbody) body (URDF link) frame in world
   std::vector<Pose> oMj;  // (nbody) joint frame in world (Body::jQ; for the root, the root frame)
   std::vector<Vec6> S;    // (nbody) joint motion axis of each body's joint, world frame (root: unused)
+  std::vector<double> sin_q, cos_q;  // (nj) of the joint values (prismatic entries unused)
   std::vector<Vec6> vel;  // (nbody) spatial velocity
   Mat6 S_root;            // (6 x 6) maps root-frame base velocity to world frame (floating base)
 

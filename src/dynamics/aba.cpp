@@ -24,10 +24,7 @@ const VecX& aba(const Model& model, Data& data, const VecX& q, const VecX& v, co
       data.vel[b] = data.vel[body.parent] + vj;
       data.c[b] = crossMotion(data.vel[b], vj);
     }
-    Mat6& IA = data.IA[b];
-    detail::worldInertia(body, data.oMj[b], IA);
-    const Vec6& vb = data.vel[b];
-    data.pA[b] = crossForce(vb, IA * vb);
+    detail::worldInertiaAndBias(body, data.oMj[b], data.vel[b], data.IA[b], data.pA[b]);
     if (fext) data.pA[b] -= (*fext)[b];
   }
 

@@ -7,6 +7,8 @@ Data::Data(const Model& model) {
   oMb.resize(nb);
   oMj.resize(nb);
   S.assign(nb, Vec6::Zero());
+  sin_q.assign(model.nj(), 0.0);
+  cos_q.assign(model.nj(), 1.0);
   vel.assign(nb, Vec6::Zero());
   S_root.setZero();
   I.assign(nb, Mat6::Zero());

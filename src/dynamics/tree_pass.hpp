@@ -3,12 +3,15 @@
 // velocities in the world frame. Inline so each algorithm fuses it into its own first loop.
 #include <cmath>
 
+#include "dynamics/sincos.hpp"
 #include "simplan/dynamics.hpp"
 
 namespace simplan::detail {
 
 // Root pose from q and the map from root-frame base velocity [v; w] to a world spatial velocity.
+// Also takes sin and cos of every joint value, for bodyPose().
 inline void rootPose(const Model& model, Data& data, const VecX& q) {
+  sincosBatch(q.data() + model.nbase_q, data.sin_q.data(), data.cos_q.data(), model.nj());
   Pose& X = data.oMj[0];
   if (!model.floating_base) {
     X = Pose();
@@ -41,7 +44,7 @@ inline void bodyPose(const Model& model, Data& data, const VecX& q, int b) {
     S.head<3>().setZero();
     S.tail<3>() = a;
   } else {
-    const double s = std::sin(qj), c = std::cos(qj);
+    const double s = data.sin_q[body.joint], c = data.cos_q[body.joint];
     X.R.col(0) = c * M.col(0) + s * M.col(1);
     X.R.col(1) = c * M.col(1) - s * M.col(0);
     X.R.col(2) = a;
@@ -68,6 +71,32 @@ inline void worldInertia(const Body& body, const Pose& X, Mat6& I) {
   I(2, 3) = -mc.y(), I(2, 4) = mc.x(), I(2, 5) = 0;
   I.bottomLeftCorner<3, 3>() = I.topRightCorner<3, 3>().transpose();
   I.bottomRightCorner<3, 3>() = m * Mat3::Identity();
+}
+
+// worldInertia() and the bias force v x* (I v), the latter from the body's momentum about its com,
+// which needs no 6x6 product.
+inline void worldInertiaAndBias(const Body& body, const Pose& X, const Vec6& v, Mat6& I, Vec6& bias) {
+  const double m = body.mass;
+  const Vec3 c = X.R * body.jcom + X.p;
+  const Mat3 RI = X.R * body.jinertia;
+  Mat3 Ic;
+  for (int i = 0; i < 3; ++i)
+    for (int j = i; j < 3; ++j) Ic(i, j) = RI.row(i).dot(X.R.row(j));
+  Ic(1, 0) = Ic(0, 1), Ic(2, 0) = Ic(0, 2), Ic(2, 1) = Ic(1, 2);
+  const Vec3 mc = m * c;
+  I.topLeftCorner<3, 3>() = Ic - mc * c.transpose();
+  I.topLeftCorner<3, 3>().diagonal().array() += mc.dot(c);
+  I(0, 3) = 0, I(0, 4) = -mc.z(), I(0, 5) = mc.y();
+  I(1, 3) = mc.z(), I(1, 4) = 0, I(1, 5) = -mc.x();
+  I(2, 3) = -mc.y(), I(2, 4) = mc.x(), I(2, 5) = 0;
+  I.bottomLeftCorner<3, 3>() = I.topRightCorner<3, 3>().transpose();
+  I.bottomRightCorner<3, 3>() = m * Mat3::Identity();
+
+  const Vec3 w = v.head<3>(), vo = v.tail<3>();
+  const Vec3 p = m * (vo + w.cross(c));  // linear momentum: m times the com velocity
+  const Vec3 L = Ic * w + c.cross(p);     // angular momentum about the world origin
+  bias.head<3>() = w.cross(L) + vo.cross(p);
+  bias.tail<3>() = w.cross(p);
 }
 
 inline Mat6 worldInertia(const Body& body, const Pose& X) {
