@@ -20,6 +20,9 @@ struct RobotCase {
   bool fixed_base = false;
 };
 
+// Keeps ctest's test names readable (gtest would print the struct's bytes).
+void PrintTo(const RobotCase& c, std::ostream* os) { *os << c.name; }
+
 std::vector<RobotCase> robotCases() {
   std::vector<RobotCase> cases;
   for (const auto& n : test::bundledRobots()) cases.push_back({n, n, {}});

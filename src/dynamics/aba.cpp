@@ -10,20 +10,24 @@
 
 namespace simplan {
 
-const VecX& aba(const Model& model, Data& data, const VecX& q, const VecX& v, const VecX& tau,
-                const std::vector<Vec6>* fext) {
-  const int nb = model.nbody();
+namespace detail {
 
-  detail::rootPose(model, data, q);
+void velocityKinematics(const Model& model, Data& data, const VecX& q, const VecX& v) {
+  rootPose(model, data, q);
   data.vel[0] = model.floating_base ? Vec6(data.S_root * v.head<6>()) : Vec6::Zero();
+  for (int b = 1; b < model.nbody(); ++b) {
+    bodyPose(model, data, q, b);
+    const Body& body = model.bodies[b];
+    data.vel[b] = data.vel[body.parent] + data.S[b] * v[model.joints[body.joint].v_index];
+  }
+}
+
+const VecX& abaAfterKinematics(const Model& model, Data& data, const VecX& v, const VecX& tau,
+                               const std::vector<Vec6>* fext, const double* extra_diag) {
+  const int nb = model.nbody();
   for (int b = 0; b < nb; ++b) {
     const Body& body = model.bodies[b];
-    if (b > 0) {
-      detail::bodyPose(model, data, q, b);
-      const Vec6 vj = data.S[b] * v[model.joints[body.joint].v_index];
-      data.vel[b] = data.vel[body.parent] + vj;
-      data.c[b] = crossMotion(data.vel[b], vj);
-    }
+    if (b > 0) data.c[b] = crossMotion(data.vel[b], data.S[b] * v[model.joints[body.joint].v_index]);
     detail::worldInertiaAndBias(body, data.oMj[b], data.vel[b], data.IA[b], data.pA[b]);
     if (fext) data.pA[b] -= (*fext)[b];
   }
@@ -35,7 +39,7 @@ const VecX& aba(const Model& model, Data& data, const VecX& q, const VecX& v, co
     const Mat6& IA = data.IA[b];
     Vec6& U = data.U[b];
     U.noalias() = IA * S;
-    const double D = S.dot(U) + jt.armature;
+    const double D = S.dot(U) + jt.armature + (extra_diag ? extra_diag[body.joint] : 0.0);
     const double Dinv = 1.0 / D;
     const double u = tau[jt.v_index] - S.dot(data.pA[b]);
     data.D[b] = D;
@@ -80,6 +84,14 @@ const VecX& aba(const Model& model, Data& data, const VecX& q, const VecX& v, co
     data.acc[b] = a + data.S[b] * qdd;
   }
   return data.qdd;
+}
+
+}  // namespace detail
+
+const VecX& aba(const Model& model, Data& data, const VecX& q, const VecX& v, const VecX& tau,
+                const std::vector<Vec6>* fext) {
+  detail::velocityKinematics(model, data, q, v);
+  return detail::abaAfterKinematics(model, data, v, tau, fext, nullptr);
 }
 
 }  // namespace simplan

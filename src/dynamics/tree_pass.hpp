@@ -105,4 +105,12 @@ inline Mat6 worldInertia(const Body& body, const Pose& X) {
   return I;
 }
 
+// Joint frames, axes and spatial velocities (oMj, S, vel, S_root) of (q, v); not the body frames.
+void velocityKinematics(const Model& model, Data& data, const VecX& q, const VecX& v);
+
+// ABA's three passes once velocityKinematics has run for (q, v). extra_diag (nj, may be null) adds to
+// each joint's diagonal of M, as the simulator's implicit PD terms do.
+const VecX& abaAfterKinematics(const Model& model, Data& data, const VecX& v, const VecX& tau,
+                               const std::vector<Vec6>* fext, const double* extra_diag);
+
 }  // namespace simplan::detail

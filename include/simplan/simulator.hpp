@@ -1,0 +1,124 @@
+#pragma once
+// The simulator (the reference's Algorithm 2): PD position control, linear compliant contact per
+// vertex with a friction anchor, floating-base forward dynamics, semi-implicit Euler.
+//
+// Simulator is immutable (model, environment, options, derived tables) and shared read-only by
+// every thread; each rollout owns a SimData. step() allocates nothing.
+//
+// Time stepping, per step of dt:
+//   1. kinematics at (q, v): joint frames and spatial velocities of all bodies;
+//   2. contact forces of every vertex below an environment surface, for bodies whose bounding sphere
+//      reaches one (the others are skipped whole, their anchors forgotten);
+//   3. PD torques tau = Kp (q_d - q) - Kd qdot, clamped at each joint's effort limit;
+//   4. ABA with the contact forces as external forces;
+//   5. v += dt qdd, then q moves by v dt (semi-implicit Euler).
+// The PD terms are implicit in v (options.implicit_pd): with v+ = v + dt qdd the joint torque is
+// Kp (q_d - q - dt v+) - Kd v+, whose v+ part moves to the left-hand side as an extra diagonal
+// term dt (Kd + dt Kp) of the mass matrix, like an armature. It is what keeps life-size gains on
+// light joints stable at 1 ms. A joint whose torque is clamped is explicit in that step.
+#include <array>
+#include <string>
+#include <vector>
+
+#include "simplan/dynamics.hpp"
+#include "simplan/model.hpp"
+
+namespace simplan {
+
+// Solid half-space {x : n.x <= offset}; its surface is n.x = offset, n a unit outward normal.
+struct Plane {
+  Vec3 normal = Vec3::UnitZ();
+  double offset = 0;
+};
+
+// A static solid box.
+struct StaticBox {
+  Pose pose;                       // box frame in world; the box is centred at its origin
+  Vec3 half_extents = Vec3::Ones();
+};
+
+struct Environment {
+  std::vector<Plane> planes;
+  std::vector<StaticBox> boxes;
+  static Environment flatGround() { return Environment{{Plane{}}, {}}; }
+};
+
+enum class AnchorMode {
+  Reset,  // a sliding vertex's anchor moves to where the vertex is (the reference's Algorithm 2)
+  Drag,   // the anchor is dragged behind the vertex at the distance where the spring force is mu f_n
+};
+
+struct SimOptions {
+  double dt = 1e-3;                        // time step [s]
+  AnchorMode anchor = AnchorMode::Reset;   // what a sliding vertex does to its anchor
+  bool implicit_pd = true;                 // PD (and joint damping) implicit in the new velocity
+  int self_collision_every = 1;            // check self-collision every N steps; 0 turns it off
+  // Returns "" when valid, else why not.
+  std::string validate() const;
+};
+
+// Readings written by every step, for the state at the start of that step.
+struct Sensors {
+  std::array<Vec6, 2> foot_wrench{Vec6::Zero(), Vec6::Zero()};  // left, right: [force; moment] in the foot frame
+  VecX tau;            // (nv) joint torques applied by the PD servos (root entries 0)
+  int clamped = 0;     // joints whose torque was clamped at the effort limit
+  Vec3 root_position = Vec3::Zero();
+  Vec3 root_rotation = Vec3::Zero();  // rotation vector (axis * angle) of the root frame
+  Vec3 imu_gyro = Vec3::Zero();       // root angular velocity, root frame
+  Vec3 imu_accel = Vec3::Zero();      // root-origin proper acceleration (gravity included), root frame
+  int touching = 0, sticking = 0, sliding = 0;  // vertices below a surface, of which held or slipping
+  int env_collisions = 0;   // vertices of the collision-checked links below a surface
+  int self_collisions = 0;  // body pairs whose hulls intersect (when checked this step)
+};
+
+class Simulator {
+ public:
+  Simulator(const Model& model, Environment env, SimOptions options = {});
+  ~Simulator();
+  Simulator(const Simulator&) = delete;
+  Simulator& operator=(const Simulator&) = delete;
+
+  const Model& model() const { return model_; }
+  const Environment& environment() const { return env_; }
+  const SimOptions& options() const { return options_; }
+
+  // Per vertex: 1 if it belongs to a link whose ground contact counts as a collision.
+  const std::vector<char>& envCollisionVertex() const { return env_collision_vertex_; }
+  // Frames of the feet (Model::left_foot, right_foot) and the bodies carrying them, or -1.
+  int footBody(int side) const { return foot_body_[side]; }
+
+ private:
+  const Model& model_;
+  Environment env_;
+  SimOptions options_;
+  std::vector<char> env_collision_vertex_;
+  std::array<int, 2> foot_body_{-1, -1};
+};
+
+// One rollout's state and scratch, sized once for its Simulator.
+struct SimData {
+  explicit SimData(const Simulator& sim);
+
+  VecX q, v;        // (nq), (nv)
+  double time = 0;
+  long steps = 0;
+  Data dyn;         // dynamics scratch
+  std::vector<Vec3> anchor;    // (nvertex) friction anchor, valid where anchored
+  std::vector<char> anchored;  // (nvertex)
+  std::vector<char> body_touching;  // (nbody) some vertex of the body was below a surface last step
+  std::vector<Vec6> fext;      // (nbody) contact forces, world-frame spatial
+  VecX tau;                    // (nv) scratch: explicit joint torques
+  VecX extra_diag;             // (nj) scratch: implicit PD diagonal
+  Sensors sensors;
+};
+
+// Sets the state and forgets every anchor.
+void reset(const Simulator& sim, SimData& d, const VecX& q, const VecX& v);
+
+// Advances one step toward the joint targets q_desired (nj). Mimic joints follow their master's target.
+void step(const Simulator& sim, SimData& d, const VecX& q_desired);
+
+// Root height at which the lowest contact vertex of posture q (root orientation as in q) touches z = 0.
+double groundedRootHeight(const Model& model, const VecX& q);
+
+}  // namespace simplan
