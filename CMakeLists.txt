@@ -44,12 +44,13 @@ add_library(simplan_core STATIC
   src/dynamics/rnea.cpp
   src/dynamics/crba.cpp
   src/dynamics/energy.cpp
+  src/mujoco/mujoco_robot.cpp
 )
 target_include_directories(simplan_core PUBLIC include PRIVATE src)
 target_compile_definitions(simplan_core PRIVATE SIMPLAN_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(simplan_core
   PUBLIC Eigen3::Eigen
-  PRIVATE urdfdom::urdfdom_model tinyxml2::tinyxml2 yaml-cpp Qhull::qhull_r assimp::assimp)
+  PRIVATE urdfdom::urdfdom_model tinyxml2::tinyxml2 yaml-cpp Qhull::qhull_r assimp::assimp mujoco::mujoco)
 
 add_executable(simplan
   src/cli/main.cpp
