@@ -45,6 +45,8 @@ add_library(simplan_core STATIC
   src/dynamics/crba.cpp
   src/dynamics/energy.cpp
   src/mujoco/mujoco_robot.cpp
+  src/simulator/simulator.cpp
+  src/simulator/recording.cpp
 )
 target_include_directories(simplan_core PUBLIC include PRIVATE src)
 target_compile_definitions(simplan_core PRIVATE SIMPLAN_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
@@ -57,6 +59,7 @@ add_executable(simplan
   src/cli/robot_args.cpp
   src/cli/cmd_info.cpp
   src/cli/cmd_fd.cpp
+  src/cli/cmd_sim.cpp
 )
 target_include_directories(simplan PRIVATE src)
 target_link_libraries(simplan PRIVATE simplan_core CLI11::CLI11 nlohmann_json::nlohmann_json)

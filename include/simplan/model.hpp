@@ -70,6 +70,7 @@ struct Body {
   Pose jtree;                  // joint frame in the parent's joint frame with the joint at zero
   Vec3 jcom = Vec3::Zero();    // com in the joint frame
   Mat3 jinertia = Mat3::Zero();  // inertia about com in joint-frame axes
+  Vec3 jbound_center = Vec3::Zero();  // bound.center in the joint frame
 };
 
 // Every URDF link, merged or not, keeps a named frame on the body that carries it.
@@ -122,6 +123,13 @@ struct Model {
   std::vector<int> vertex_frame; // (nvertex) the URDF link whose collision geometry made it
   std::vector<int> vertex_group; // (nvertex) index into contact_groups
   std::vector<ContactGroup> contact_groups;  // group 0 is "default"
+  std::vector<Vec3> jvertices;   // (nvertex) derived by finalize(): vertices in their body's joint frame
+
+  // Collision checks for the objective (overlay `collision`). Frames whose vertices below an
+  // environment surface count as collisions; empty means the default: every link off the legs
+  // (the chains from the root to the feet), or none when the overlay names no feet.
+  std::vector<int> env_collision_frames;
+  std::vector<std::pair<int, int>> self_collision_ignore;  // body pairs never checked
   double vertex_spacing = 0.04;  // primitive sampling spacing used [m]
 
   int left_foot = -1, right_foot = -1;  // frame indices from the overlay, or -1

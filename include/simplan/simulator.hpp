@@ -16,6 +16,10 @@
 // Kp (q_d - q - dt v+) - Kd v+, whose v+ part moves to the left-hand side as an extra diagonal
 // term dt (Kd + dt Kp) of the mass matrix, like an armature. It is what keeps life-size gains on
 // light joints stable at 1 ms. A joint whose torque is clamped is explicit in that step.
+// Contact damping is implicit the same way, per body: the dampers of a body's contact vertices sum to
+// a 6x6 matrix C (velocity to spatial force), and f = -C (v + dt a) puts dt C beside the body's inertia
+// in ABA. Explicit contact damping would bound kd by m/dt of the lightest touching link (a 2 kg foot
+// on 20 vertices: 100 N s/m per vertex), far too little to damp a robot rocking on its soles.
 #include <array>
 #include <string>
 #include <vector>
@@ -107,6 +111,7 @@ struct SimData {
   std::vector<char> anchored;  // (nvertex)
   std::vector<char> body_touching;  // (nbody) some vertex of the body was below a surface last step
   std::vector<Vec6> fext;      // (nbody) contact forces, world-frame spatial
+  std::vector<Mat6> damping_dtC;  // (nbody) dt x contact damping matrix, taken implicitly (simulator.cpp)
   VecX tau;                    // (nv) scratch: explicit joint torques
   VecX extra_diag;             // (nj) scratch: implicit PD diagonal
   Sensors sensors;

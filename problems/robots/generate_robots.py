@@ -509,24 +509,27 @@ def biped12_params():
 
 # Overlay joint settings: (pattern, armature [kg m^2], damping [N m s/rad], kp [N m/rad], kd [N m s/rad]).
 # Armature is the reflected rotor inertia (rotor inertia x gear ratio^2) of a life-size robot's
-# harmonic-drive joints; kd sits between kp/100 and kp/50 for 1 ms position control.
+# harmonic-drive joints. kd is about kp/15 on legs and waist: with kp/50 the whole body sways on its
+# ankles with a damping ratio under 0.1 (two ankles at 4000 N m/rad against m g h = 830 N m/rad and
+# m h^2 = 76 kg m^2), which a position-controlled robot standing still does not do. The simulator's
+# PD terms are implicit, so such damping is stable at 1 ms.
 LEG_GAINS = [
-    ("*_hip_y", 0.30, 1.0, 3000, 40),
-    ("*_hip_r", 0.50, 1.0, 5000, 70),
-    ("*_hip_p", 0.50, 1.0, 5000, 70),
-    ("*_knee_p", 0.60, 1.5, 6000, 80),
-    ("*_ankle_p", 0.40, 1.0, 4000, 50),
-    ("*_ankle_r", 0.30, 1.0, 3000, 40),
+    ("*_hip_y", 0.30, 1.0, 3000, 200),
+    ("*_hip_r", 0.50, 1.0, 5000, 330),
+    ("*_hip_p", 0.50, 1.0, 5000, 330),
+    ("*_knee_p", 0.60, 1.5, 6000, 400),
+    ("*_ankle_p", 0.40, 1.0, 4000, 270),
+    ("*_ankle_r", 0.30, 1.0, 3000, 200),
 ]
 UPPER_GAINS = [
-    ("torso_*", 0.40, 1.0, 4000, 50),
-    ("neck_*", 0.02, 0.5, 200, 3),
-    ("*_collar_y", 0.15, 0.5, 1000, 15),
-    ("*_shoulder_?", 0.15, 0.5, 1000, 15),
-    ("*_elbow_p", 0.10, 0.5, 800, 12),
-    ("*_wrist_?", 0.02, 0.5, 200, 3),
+    ("torso_*", 0.40, 1.0, 4000, 270),
+    ("neck_*", 0.02, 0.5, 200, 10),
+    ("*_collar_y", 0.15, 0.5, 1000, 50),
+    ("*_shoulder_?", 0.15, 0.5, 1000, 50),
+    ("*_elbow_p", 0.10, 0.5, 800, 40),
+    ("*_wrist_?", 0.02, 0.5, 200, 10),
 ]
-DEFAULT_GAINS = (0.05, 0.5, 1000, 15)
+DEFAULT_GAINS = (0.05, 0.5, 1000, 50)
 
 
 def make_robot(name):
@@ -991,7 +994,7 @@ def yaml_text(rb):
         out.append('    "%s": %s' % (pat, f(sp)))
     out += ["",
             "# armature: reflected rotor inertia [kg m^2]; damping [N m s/rad]; kp [N m/rad], kd [N m s/rad]",
-            "# for 1 ms position control (kd between kp/100 and kp/50).",
+            "# for 1 ms position control (implicit PD in the simulator; kd about kp/15 on legs and waist).",
             "joints:",
             "  default: %s" % gains(*DEFAULT_GAINS)]
     for pat, a, d, kp, kd in rb.gains:
@@ -1010,9 +1013,10 @@ def yaml_text(rb):
     out += ["",
             "feet: {left: l_foot, right: r_foot}",
             "",
-            "# Initial values, to be tuned.",
+            "# Per vertex. kp: about 1 mm of sinking standing on 40 sole vertices. kd, kd_h: overdamped",
+            "# ground (the simulator takes contact damping implicitly, so this is stable at 1 ms).",
             "contact:",
-            "  default: {kp: 2.0e4, kd: 5.0e2, kp_h: 2.0e4, kd_h: 5.0e2, mu: 0.8}",
+            "  default: {kp: 2.0e4, kd: 1.0e3, kp_h: 2.0e4, kd_h: 1.0e3, mu: 0.8}",
             "  groups:",
             '    knees: {links: ["*_knee_pad"], mu: 0.5}',
             "",

@@ -29,4 +29,17 @@ struct FdArgs {
 };
 int runFd(const FdArgs& args);
 
+struct SimArgs {
+  RobotArgs robot;
+  std::string trajectory;  // empty: hold the initial posture
+  std::string posture;     // overlay posture to start from (default "stand" when the overlay has one)
+  std::string out;
+  double duration = 1.0, dt = 1e-3;
+  double drop = 0.0;   // start this high above the ground [m]
+  double tilt = 0.0;   // initial root pitch [rad]
+  int record_every = 1;
+  bool anchor_drag = false;
+};
+int runSim(const SimArgs& args);
+
 }  // namespace simplan::cli

@@ -33,6 +33,22 @@ int main(int argc, char** argv) {
   fd_cmd->add_option("--state", fd.state_file, "STATE.json: {\"q\": {joint: value}, \"v\": ..., \"tau\": ...}")
       ->required();
 
+  simplan::cli::SimArgs sim;
+  auto* sim_cmd = app.add_subcommand("sim", "simulate under PD control and write the trajectory CSV");
+  addRobotOptions(sim_cmd, sim.robot, true);
+  bool hold_flag = false;
+  auto* hold = sim_cmd->add_flag("--hold", hold_flag, "hold the initial posture (the default)");
+  sim_cmd->add_option("--trajectory", sim.trajectory, "CSV of joint targets over time (docs/formats.md)")
+      ->excludes(hold);
+  sim_cmd->add_option("--posture", sim.posture, "overlay posture to start from (default: stand)");
+  sim_cmd->add_option("--duration", sim.duration, "simulated time [s]")->required();
+  sim_cmd->add_option("--out", sim.out, "output folder")->required();
+  sim_cmd->add_option("--dt", sim.dt, "time step [s]")->check(CLI::PositiveNumber);
+  sim_cmd->add_option("--drop", sim.drop, "start this high above the ground [m]");
+  sim_cmd->add_option("--tilt", sim.tilt, "initial root pitch [rad]");
+  sim_cmd->add_option("--record-every", sim.record_every, "record every N steps")->check(CLI::PositiveNumber);
+  sim_cmd->add_flag("--anchor-drag", sim.anchor_drag, "drag sliding anchors instead of resetting them");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -43,6 +59,7 @@ int main(int argc, char** argv) {
   try {
     if (*info_cmd) return simplan::cli::runInfo(info);
     if (*fd_cmd) return simplan::cli::runFd(fd);
+    if (*sim_cmd) return simplan::cli::runSim(sim);
   } catch (const simplan::Error& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 2;

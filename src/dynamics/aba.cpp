@@ -23,13 +23,21 @@ void velocityKinematics(const Model& model, Data& data, const VecX& q, const Vec
 }
 
 const VecX& abaAfterKinematics(const Model& model, Data& data, const VecX& v, const VecX& tau,
-                               const std::vector<Vec6>* fext, const double* extra_diag) {
+                               const std::vector<Vec6>* fext, const double* extra_diag,
+                               const ImplicitBodyDamping* damping) {
   const int nb = model.nbody();
+  Vec6 a_w = Vec6::Zero();
+  a_w.tail<3>() = -model.gravity;
   for (int b = 0; b < nb; ++b) {
     const Body& body = model.bodies[b];
     if (b > 0) data.c[b] = crossMotion(data.vel[b], data.S[b] * v[model.joints[body.joint].v_index]);
     detail::worldInertiaAndBias(body, data.oMj[b], data.vel[b], data.IA[b], data.pA[b]);
     if (fext) data.pA[b] -= (*fext)[b];
+    if (damping && damping->active[b]) {
+      // -dt C acc_true with acc_true = acc - a_w: dt C joins the inertia, dt C a_w the bias.
+      data.IA[b] += damping->dtC[b];
+      data.pA[b].noalias() -= damping->dtC[b] * a_w;
+    }
   }
 
   for (int b = nb - 1; b > 0; --b) {
@@ -55,8 +63,6 @@ const VecX& abaAfterKinematics(const Model& model, Data& data, const VecX& v, co
     data.IA[body.parent].noalias() -= UD * U.transpose();
   }
 
-  Vec6 a_w = Vec6::Zero();
-  a_w.tail<3>() = -model.gravity;
   if (model.floating_base) {
     // The free joint's axes are the columns of S0 (invertible): S0^T IA S0 qdd = tau_b - S0^T (pA + IA a_w)
     // gives y = a_w + S0 qdd = IA^-1 (S0^-T tau_b - pA), one symmetric 6x6 solve.

@@ -108,9 +108,19 @@ inline Mat6 worldInertia(const Body& body, const Pose& X) {
 // Joint frames, axes and spatial velocities (oMj, S, vel, S_root) of (q, v); not the body frames.
 void velocityKinematics(const Model& model, Data& data, const VecX& q, const VecX& v);
 
+// Velocity-proportional forces on the bodies taken implicitly: body b feels f = -C_b (vel_b + dt acc_b),
+// C_b a symmetric positive semi-definite world-frame 6x6 (a damper), with dt C_b given here. The
+// implicit part acts like extra inertia, so ABA carries it without any other change; the explicit
+// part -C_b vel_b belongs in fext.
+struct ImplicitBodyDamping {
+  const Mat6* dtC = nullptr;      // (nbody) dt C_b
+  const char* active = nullptr;   // (nbody) whether dtC[b] is non-zero
+};
+
 // ABA's three passes once velocityKinematics has run for (q, v). extra_diag (nj, may be null) adds to
 // each joint's diagonal of M, as the simulator's implicit PD terms do.
 const VecX& abaAfterKinematics(const Model& model, Data& data, const VecX& v, const VecX& tau,
-                               const std::vector<Vec6>* fext, const double* extra_diag);
+                               const std::vector<Vec6>* fext, const double* extra_diag,
+                               const ImplicitBodyDamping* damping = nullptr);
 
 }  // namespace simplan::detail

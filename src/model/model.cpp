@@ -48,7 +48,11 @@ void Model::finalize() {
       const Mat3& Qp = bodies[b.parent].jQ;
       b.jtree = Pose(Qp.transpose() * b.tree.R * b.jQ, Qp.transpose() * b.tree.p);
     }
+    b.jbound_center = b.jQ.transpose() * b.bound.center;
   }
+  jvertices.resize(vertices.size());
+  for (size_t i = 0; i < vertices.size(); ++i)
+    jvertices[i] = bodies[vertex_body[i]].jQ.transpose() * vertices[i];
 }
 
 VecX Model::neutral() const {

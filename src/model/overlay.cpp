@@ -48,7 +48,7 @@ Overlay readOverlay(const std::string& path) {
   const YamlReader r(path);
   const YAML::Node& root = r.root();
   r.checkKeys(root, "", {"urdf", "fixed_base", "package_paths", "geometry", "joints", "mirror", "feet",
-                         "contact", "postures"});
+                         "contact", "postures", "collision"});
   Overlay o;
   o.path = path;
   if (!root["urdf"]) r.fail(root, "urdf", "missing: the overlay must name its URDF");
@@ -159,6 +159,22 @@ Overlay readOverlay(const std::string& path) {
         post.lines.push_back(YamlReader::line(jv.first));
       }
       o.postures.push_back(post);
+    }
+  }
+  if (const auto c = root["collision"]) {
+    r.checkKeys(c, "collision", {"environment_links", "self_ignore"});
+    if (const auto e = c["environment_links"]) {
+      o.env_collision_links = r.toStringList(e, "collision.environment_links");
+      o.env_collision_line = YamlReader::line(e);
+    }
+    if (const auto si = c["self_ignore"]) {
+      if (!si.IsSequence()) r.fail(si, "collision.self_ignore", "expected a list of [link, link] pairs");
+      for (const auto& item : si) {
+        if (!item.IsSequence() || item.size() != 2) r.fail(item, "collision.self_ignore", "expected [link, link]");
+        o.self_ignore.emplace_back(r.toString(item[0], "collision.self_ignore"),
+                                   r.toString(item[1], "collision.self_ignore"));
+        o.self_ignore_lines.push_back(YamlReader::line(item));
+      }
     }
   }
   return o;

@@ -61,6 +61,10 @@ struct Overlay {
   OverlayContact contact_default;
   std::vector<OverlayContactGroup> contact_groups;
   std::vector<OverlayPosture> postures;
+  std::vector<std::string> env_collision_links;  // patterns
+  int env_collision_line = 0;
+  std::vector<std::pair<std::string, std::string>> self_ignore;
+  std::vector<int> self_ignore_lines;
 };
 
 // Throws Error(file, line, key, ...) on a syntax error, unknown key or wrong type.

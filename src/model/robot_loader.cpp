@@ -518,6 +518,25 @@ void Loader::applyOverlay() {
     if (m_.right_foot < 0) throw Error(of, o.feet_line, "feet.right", "no link named '" + o.right_foot + "'");
   }
 
+  for (const auto& pat : o.env_collision_links) {
+    bool hit = false;
+    for (int f = 0; f < static_cast<int>(m_.frames.size()); ++f)
+      if (globMatch(pat, m_.frames[f].name)) {
+        hit = true;
+        if (std::find(m_.env_collision_frames.begin(), m_.env_collision_frames.end(), f) ==
+            m_.env_collision_frames.end())
+          m_.env_collision_frames.push_back(f);
+      }
+    if (!hit) throw Error(of, o.env_collision_line, "collision.environment_links", "'" + pat + "' matches no link");
+  }
+  for (size_t i = 0; i < o.self_ignore.size(); ++i) {
+    const int a = m_.frameIndex(o.self_ignore[i].first), b = m_.frameIndex(o.self_ignore[i].second);
+    if (a < 0 || b < 0)
+      throw Error(of, o.self_ignore_lines[i], "collision.self_ignore",
+                  "no link named '" + (a < 0 ? o.self_ignore[i].first : o.self_ignore[i].second) + "'");
+    m_.self_collision_ignore.emplace_back(m_.frames[a].body, m_.frames[b].body);
+  }
+
   for (const auto& p : o.postures) {
     VecX q = VecX::Zero(m_.nj());
     for (size_t i = 0; i < p.values.size(); ++i) {

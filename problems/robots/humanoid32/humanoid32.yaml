@@ -9,21 +9,21 @@ geometry:
     "*_knee_pad": 0.019
 
 # armature: reflected rotor inertia [kg m^2]; damping [N m s/rad]; kp [N m/rad], kd [N m s/rad]
-# for 1 ms position control (kd between kp/100 and kp/50).
+# for 1 ms position control (implicit PD in the simulator; kd about kp/15 on legs and waist).
 joints:
-  default: {armature: 0.05, damping: 0.5, kp: 1000, kd: 15}
-  "*_hip_y": {armature: 0.3, damping: 1, kp: 3000, kd: 40}
-  "*_hip_r": {armature: 0.5, damping: 1, kp: 5000, kd: 70}
-  "*_hip_p": {armature: 0.5, damping: 1, kp: 5000, kd: 70}
-  "*_knee_p": {armature: 0.6, damping: 1.5, kp: 6000, kd: 80}
-  "*_ankle_p": {armature: 0.4, damping: 1, kp: 4000, kd: 50}
-  "*_ankle_r": {armature: 0.3, damping: 1, kp: 3000, kd: 40}
-  "torso_*": {armature: 0.4, damping: 1, kp: 4000, kd: 50}
-  "neck_*": {armature: 0.02, damping: 0.5, kp: 200, kd: 3}
-  "*_collar_y": {armature: 0.15, damping: 0.5, kp: 1000, kd: 15}
-  "*_shoulder_?": {armature: 0.15, damping: 0.5, kp: 1000, kd: 15}
-  "*_elbow_p": {armature: 0.1, damping: 0.5, kp: 800, kd: 12}
-  "*_wrist_?": {armature: 0.02, damping: 0.5, kp: 200, kd: 3}
+  default: {armature: 0.05, damping: 0.5, kp: 1000, kd: 50}
+  "*_hip_y": {armature: 0.3, damping: 1, kp: 3000, kd: 200}
+  "*_hip_r": {armature: 0.5, damping: 1, kp: 5000, kd: 330}
+  "*_hip_p": {armature: 0.5, damping: 1, kp: 5000, kd: 330}
+  "*_knee_p": {armature: 0.6, damping: 1.5, kp: 6000, kd: 400}
+  "*_ankle_p": {armature: 0.4, damping: 1, kp: 4000, kd: 270}
+  "*_ankle_r": {armature: 0.3, damping: 1, kp: 3000, kd: 200}
+  "torso_*": {armature: 0.4, damping: 1, kp: 4000, kd: 270}
+  "neck_*": {armature: 0.02, damping: 0.5, kp: 200, kd: 10}
+  "*_collar_y": {armature: 0.15, damping: 0.5, kp: 1000, kd: 50}
+  "*_shoulder_?": {armature: 0.15, damping: 0.5, kp: 1000, kd: 50}
+  "*_elbow_p": {armature: 0.1, damping: 0.5, kp: 800, kd: 40}
+  "*_wrist_?": {armature: 0.02, damping: 0.5, kp: 200, kd: 10}
 
 # All joints of both sides turn about the same axis directions (pitch +y, roll +x, yaw +z),
 # so left <-> right maps pitch joints with +1 and roll / yaw joints with -1.
@@ -45,9 +45,10 @@ mirror:
 
 feet: {left: l_foot, right: r_foot}
 
-# Initial values, to be tuned.
+# Per vertex. kp: about 1 mm of sinking standing on 40 sole vertices. kd, kd_h: overdamped
+# ground (the simulator takes contact damping implicitly, so this is stable at 1 ms).
 contact:
-  default: {kp: 2.0e4, kd: 5.0e2, kp_h: 2.0e4, kd_h: 5.0e2, mu: 0.8}
+  default: {kp: 2.0e4, kd: 1.0e3, kp_h: 2.0e4, kd_h: 1.0e3, mu: 0.8}
   groups:
     knees: {links: ["*_knee_pad"], mu: 0.5}
 

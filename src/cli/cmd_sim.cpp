@@ -1,0 +1,145 @@
+// simplan sim: simulate a robot under PD control (hold a posture, or follow a target trajectory) and
+// write the trajectory CSV.
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "cli/commands.hpp"
+#include "simplan/error.hpp"
+#include "simplan/recording.hpp"
+#include "simplan/simulator.hpp"
+
+namespace simplan::cli {
+
+namespace {
+
+// Joint targets over time from a CSV: "time,<joint>,..." (absent joints hold the initial posture),
+// or a simplan recording, whose qd_<joint> columns are used. Linear in between, held after the end.
+struct TargetTrajectory {
+  std::vector<double> time;
+  std::vector<VecX> targets;
+
+  static TargetTrajectory read(const std::string& path, const Model& m, const VecX& initial) {
+    std::ifstream in(path);
+    if (!in) throw Error(path, 0, "", "cannot open file");
+    std::string line;
+    if (!std::getline(in, line)) throw Error(path, 1, "", "empty file");
+    std::vector<std::string> cols;
+    {
+      std::stringstream ss(line);
+      std::string c;
+      while (std::getline(ss, c, ',')) cols.push_back(c);
+    }
+    bool recording = false;
+    for (const auto& c : cols) recording = recording || c.rfind("qd_", 0) == 0;
+    if (cols.empty() || cols[0] != "time") throw Error(path, 1, cols.empty() ? "" : cols[0], "first column must be 'time'");
+    std::vector<int> joint_of(cols.size(), -1);
+    for (size_t i = 1; i < cols.size(); ++i) {
+      const std::string name = recording ? (cols[i].rfind("qd_", 0) == 0 ? cols[i].substr(3) : "") : cols[i];
+      if (recording && name.empty()) continue;  // the recording's other columns
+      joint_of[i] = m.jointIndex(name);
+      if (joint_of[i] < 0) throw Error(path, 1, cols[i], "no moving joint of that name in " + m.name);
+    }
+    TargetTrajectory t;
+    int row = 1;
+    while (std::getline(in, line)) {
+      ++row;
+      if (line.empty()) continue;
+      std::stringstream ss(line);
+      std::string cell;
+      VecX target = initial;
+      double time = 0;
+      size_t i = 0;
+      for (; std::getline(ss, cell, ','); ++i) {
+        if (i >= cols.size()) throw Error(path, row, "", "more cells than columns");
+        char* end = nullptr;
+        const double v = std::strtod(cell.c_str(), &end);
+        if (end == cell.c_str() || !std::isfinite(v))
+          throw Error(path, row, cols[i], "not a finite number: '" + cell + "'");
+        if (i == 0) time = v;
+        else if (joint_of[i] >= 0) target[joint_of[i]] = v;
+      }
+      if (i != cols.size()) throw Error(path, row, "", "fewer cells than columns");
+      if (!t.time.empty() && time <= t.time.back()) throw Error(path, row, "time", "times must increase");
+      t.time.push_back(time);
+      t.targets.push_back(target);
+    }
+    if (t.time.empty()) throw Error(path, 0, "", "no rows");
+    return t;
+  }
+
+  void at(double time, VecX& out) const {
+    if (time <= this->time.front()) {
+      out = targets.front();
+      return;
+    }
+    if (time >= this->time.back()) {
+      out = targets.back();
+      return;
+    }
+    const auto it = std::upper_bound(this->time.begin(), this->time.end(), time);
+    const size_t k = it - this->time.begin();
+    const double a = (time - this->time[k - 1]) / (this->time[k] - this->time[k - 1]);
+    out = (1 - a) * targets[k - 1] + a * targets[k];
+  }
+};
+
+}  // namespace
+
+int runSim(const SimArgs& args) {
+  const Model model = loadRobot(args.robot.robot, args.robot.options());
+  if (!(args.duration > 0)) throw Error("", 0, "--duration", "must be positive");
+  SimOptions opt;
+  opt.dt = args.dt;
+  opt.anchor = args.anchor_drag ? AnchorMode::Drag : AnchorMode::Reset;
+  const Simulator sim(model, Environment::flatGround(), opt);
+
+  VecX joints = VecX::Zero(model.nj());
+  if (!args.posture.empty()) {
+    auto it = model.postures.find(args.posture);
+    if (it == model.postures.end()) throw Error(model.overlay_path, 0, "--posture", "no posture named '" + args.posture + "'");
+    joints = it->second;
+  } else if (auto it = model.postures.find("stand"); it != model.postures.end()) {
+    joints = it->second;
+  }
+  VecX q = model.neutral();
+  for (const Joint& j : model.joints) q[j.q_index] = joints[&j - model.joints.data()];
+  if (model.floating_base) {
+    const Eigen::Quaterniond tilt(Eigen::AngleAxisd(args.tilt, Vec3::UnitY()));
+    q.segment<4>(3) = tilt.coeffs();
+    q[2] = groundedRootHeight(model, q) + args.drop;
+  }
+
+  TargetTrajectory traj;
+  if (!args.trajectory.empty()) traj = TargetTrajectory::read(args.trajectory, model, joints);
+
+  SimData d(sim);
+  reset(sim, d, q, VecX::Zero(model.nv));
+  Recording rec(model);
+  VecX target = joints, q_before, v_before;
+  const long n = std::lround(args.duration / opt.dt);
+  const auto t0 = std::chrono::steady_clock::now();
+  for (long k = 0; k < n; ++k) {
+    const double time = d.time;
+    if (!args.trajectory.empty()) traj.at(time, target);
+    const bool record = k % args.record_every == 0;
+    if (record) q_before = d.q, v_before = d.v;
+    step(sim, d, target);
+    if (record) rec.add(time, target, q_before, v_before, d.sensors);
+  }
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  std::filesystem::create_directories(args.out);
+  const std::string path = (std::filesystem::path(args.out) / "trajectory.csv").string();
+  rec.write(path);
+  std::cout << "simulated " << n << " steps of " << opt.dt << " s in " << wall << " s (" << n / wall
+            << " steps/s, recording included)\n"
+            << "final root position " << d.q.head<3>().transpose() << "\n"
+            << "wrote " << path << " (" << rec.rows() << " rows)\n";
+  return 0;
+}
+
+}  // namespace simplan::cli

@@ -1,0 +1,309 @@
+#include "simplan/simulator.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "dynamics/tree_pass.hpp"
+#include "simplan/error.hpp"
+
+namespace simplan {
+
+std::string SimOptions::validate() const {
+  if (!(dt > 0) || !std::isfinite(dt)) return "dt must be positive";
+  if (self_collision_every < 0) return "self_collision_every must be >= 0";
+  return "";
+}
+
+namespace {
+
+// Bodies on the chains from the root to each foot (the root itself excluded), and all below them.
+std::vector<char> legBodies(const Model& m) {
+  std::vector<char> leg(m.nbody(), 0);
+  for (int foot : {m.left_foot, m.right_foot}) {
+    if (foot < 0) continue;
+    for (int b = m.frames[foot].body; b > 0; b = m.bodies[b].parent) leg[b] = 1;
+  }
+  for (int b = 1; b < m.nbody(); ++b)
+    if (leg[m.bodies[b].parent] && m.bodies[b].parent > 0) leg[b] = 1;
+  return leg;
+}
+
+}  // namespace
+
+Simulator::Simulator(const Model& model, Environment env, SimOptions options)
+    : model_(model), env_(std::move(env)), options_(options) {
+  if (const std::string why = options_.validate(); !why.empty()) throw Error("", 0, "simulator options", why);
+  for (const Plane& p : env_.planes)
+    if (std::abs(p.normal.norm() - 1.0) > 1e-9) throw Error("", 0, "environment", "plane normal must be a unit vector");
+
+  env_collision_vertex_.assign(model.nvertex(), 0);
+  if (!model.env_collision_frames.empty()) {
+    std::vector<char> frame_on(model.frames.size(), 0);
+    for (int f : model.env_collision_frames) frame_on[f] = 1;
+    for (int v = 0; v < model.nvertex(); ++v) env_collision_vertex_[v] = frame_on[model.vertex_frame[v]];
+  } else if (model.left_foot >= 0 || model.right_foot >= 0) {
+    const std::vector<char> leg = legBodies(model);
+    for (int v = 0; v < model.nvertex(); ++v) env_collision_vertex_[v] = !leg[model.vertex_body[v]];
+  }
+  if (model.left_foot >= 0) foot_body_[0] = model.frames[model.left_foot].body;
+  if (model.right_foot >= 0) foot_body_[1] = model.frames[model.right_foot].body;
+}
+
+Simulator::~Simulator() = default;
+
+SimData::SimData(const Simulator& sim) : dyn(sim.model()) {
+  const Model& m = sim.model();
+  q = m.neutral();
+  v = VecX::Zero(m.nv);
+  anchor.assign(m.nvertex(), Vec3::Zero());
+  anchored.assign(m.nvertex(), 0);
+  body_touching.assign(m.nbody(), 0);
+  fext.assign(m.nbody(), Vec6::Zero());
+  damping_dtC.assign(m.nbody(), Mat6::Zero());
+  tau = VecX::Zero(m.nv);
+  extra_diag = VecX::Zero(m.nj());
+  sensors.tau = VecX::Zero(m.nv);
+}
+
+void reset(const Simulator& sim, SimData& d, const VecX& q, const VecX& v) {
+  const Model& m = sim.model();
+  if (q.size() != m.nq || v.size() != m.nv) throw Error("", 0, "reset", "q or v has the wrong size");
+  d.q = q;
+  d.v = v;
+  d.time = 0;
+  d.steps = 0;
+  std::fill(d.anchored.begin(), d.anchored.end(), 0);
+  std::fill(d.body_touching.begin(), d.body_touching.end(), 0);
+}
+
+namespace {
+
+constexpr double kFar = std::numeric_limits<double>::infinity();
+
+// Deepest penetration of point x into the environment: depth > 0 inside, with the outward normal.
+// `radius` > 0 asks only whether a sphere of that radius around x can reach a surface.
+inline double penetration(const Environment& env, const Vec3& x, Vec3& normal) {
+  double best = -kFar;
+  for (const Plane& p : env.planes) {
+    const double depth = p.offset - p.normal.dot(x);
+    if (depth > best) best = depth, normal = p.normal;
+  }
+  for (const StaticBox& b : env.boxes) {
+    const Vec3 xl = b.pose.R.transpose() * (x - b.pose.p);
+    const Vec3 slack = b.half_extents - xl.cwiseAbs();  // > 0 on every axis inside
+    int axis;
+    const double depth = slack.minCoeff(&axis);
+    if (depth > best) {
+      best = depth;
+      Vec3 nl = Vec3::Zero();
+      nl[axis] = xl[axis] >= 0 ? 1.0 : -1.0;
+      normal = b.pose.R * nl;
+    }
+  }
+  return best;
+}
+
+// Whether a sphere (centre c, radius r) can reach into the environment.
+inline bool sphereNearEnvironment(const Environment& env, const Vec3& c, double r) {
+  for (const Plane& p : env.planes)
+    if (p.normal.dot(c) - p.offset < r) return true;
+  for (const StaticBox& b : env.boxes) {
+    const Vec3 xl = b.pose.R.transpose() * (c - b.pose.p);
+    const Vec3 outside = (xl.cwiseAbs() - b.half_extents).cwiseMax(0.0);
+    if (outside.squaredNorm() < r * r) return true;
+  }
+  return false;
+}
+
+void contactForces(const Simulator& sim, SimData& d) {
+  const Model& m = sim.model();
+  const Environment& env = sim.environment();
+  const bool drag = sim.options().anchor == AnchorMode::Drag;
+  const std::vector<char>& env_vertex = sim.envCollisionVertex();
+  Sensors& s = d.sensors;
+  s.touching = s.sticking = s.sliding = s.env_collisions = 0;
+  Vec3 foot_force[2] = {Vec3::Zero(), Vec3::Zero()}, foot_moment[2] = {Vec3::Zero(), Vec3::Zero()};
+
+  const double dt = sim.options().dt;
+  for (int b = 0; b < m.nbody(); ++b) {
+    d.fext[b].setZero();
+    const Body& body = m.bodies[b];
+    if (body.vertex_begin == body.vertex_end) continue;
+    const Pose& X = d.dyn.oMj[b];
+    if (!sphereNearEnvironment(env, X * body.jbound_center, body.bound.radius)) {
+      if (d.body_touching[b]) {
+        std::fill(d.anchored.begin() + body.vertex_begin, d.anchored.begin() + body.vertex_end, 0);
+        d.body_touching[b] = 0;
+      }
+      continue;
+    }
+    const Vec3 w = d.dyn.vel[b].head<3>(), vo = d.dyn.vel[b].tail<3>();
+    const int side = b == sim.footBody(0) ? 0 : b == sim.footBody(1) ? 1 : -1;
+    Vec3 force = Vec3::Zero(), moment = Vec3::Zero();
+    // The vertices' dampers D_i = a_i I + b_i n n^T, summed into C = sum G_i^T D_i G_i with
+    // G_i = [-[x]x, I] (spatial velocity to point velocity): the isotropic parts through moments of
+    // the a_i, the normal parts as rank-one terms.
+    double a0 = 0;
+    Vec3 a1 = Vec3::Zero();
+    Mat3 a2 = Mat3::Zero();
+    Mat6& C = d.damping_dtC[b];
+    C.setZero();
+    bool any = false;
+    for (int i = body.vertex_begin; i < body.vertex_end; ++i) {
+      const Vec3 x = X * m.jvertices[i];
+      Vec3 n;
+      const double depth = penetration(env, x, n);
+      if (depth <= 0) {
+        d.anchored[i] = 0;
+        continue;
+      }
+      any = true;
+      ++s.touching;
+      s.env_collisions += env_vertex[i];
+      const ContactParams& cp = m.contact_groups[m.vertex_group[i]].params;
+      const Vec3 vel = vo + w.cross(x);
+      const double vn = n.dot(vel);
+      const double fn = std::max(0.0, cp.kp * depth - cp.kd * vn);  // never pulls
+      Vec3 f = fn * n;
+      double a = 0, bn = fn > 0 ? cp.kd : 0.0;
+      if (!d.anchored[i]) {
+        // First step below the surface: the anchor is where the vertex touched.
+        d.anchor[i] = x;
+        d.anchored[i] = 1;
+      } else if (fn > 0) {
+        Vec3 stretch = x - d.anchor[i];
+        stretch -= n.dot(stretch) * n;
+        const Vec3 vt = vel - vn * n;
+        Vec3 ft = -cp.kp_h * stretch - cp.kd_h * vt;
+        const double cap = cp.mu * fn, mag = ft.norm();
+        if (mag > cap) {
+          ft *= cap / mag;
+          ++s.sliding;
+          if (drag && cp.kp_h > 0)
+            d.anchor[i] = x + ft / cp.kp_h;  // spring force at the anchor equals the cap
+          else
+            d.anchor[i] = x;
+        } else {
+          ++s.sticking;
+          a = cp.kd_h;
+          bn = cp.kd - cp.kd_h;
+        }
+        f += ft;
+      } else {
+        d.anchor[i] = x;  // leaving: no normal force, so no friction either
+      }
+      if (a != 0) {
+        a0 += a;
+        a1 += a * x;
+        a2.noalias() += (a * x) * x.transpose();
+      }
+      if (bn != 0) {
+        Vec6 g;
+        g.head<3>() = x.cross(n);
+        g.tail<3>() = n;
+        C.noalias() += (bn * g) * g.transpose();
+      }
+      d.fext[b].head<3>() += x.cross(f);
+      d.fext[b].tail<3>() += f;
+      if (side >= 0) {
+        force += f;
+        moment += x.cross(f);
+      }
+    }
+    if (a0 != 0) {
+      C.topLeftCorner<3, 3>() += a2.trace() * Mat3::Identity() - a2;
+      C.topRightCorner<3, 3>() += skew(a1);
+      C.bottomLeftCorner<3, 3>() -= skew(a1);
+      C.bottomRightCorner<3, 3>().diagonal().array() += a0;
+    }
+    C *= dt;
+    d.body_touching[b] = any;
+    if (side >= 0) foot_force[side] += force, foot_moment[side] += moment;
+  }
+
+  // Foot wrenches in the foot frames: moment about the frame origin.
+  for (int side = 0; side < 2; ++side) {
+    const int frame = side == 0 ? m.left_foot : m.right_foot;
+    if (frame < 0) continue;
+    const Frame& fr = m.frames[frame];
+    const Pose& X = d.dyn.oMj[fr.body];
+    const Mat3 RB = X.R * m.bodies[fr.body].jQ.transpose();  // the body frame shares the joint frame's origin
+    const Mat3 R = RB * fr.placement.R;
+    const Vec3 p = X.p + RB * fr.placement.p;
+    s.foot_wrench[side].head<3>() = R.transpose() * foot_force[side];
+    s.foot_wrench[side].tail<3>() = R.transpose() * (foot_moment[side] - p.cross(foot_force[side]));
+  }
+}
+
+}  // namespace
+
+void step(const Simulator& sim, SimData& d, const VecX& q_desired) {
+  const Model& m = sim.model();
+  const double dt = sim.options().dt;
+  Data& dyn = d.dyn;
+
+  detail::velocityKinematics(m, dyn, d.q, d.v);
+  contactForces(sim, d);
+
+  // PD servos; implicit in the new velocity unless the torque saturates.
+  Sensors& s = d.sensors;
+  s.clamped = 0;
+  d.tau.setZero();
+  const bool implicit = sim.options().implicit_pd;
+  for (int j = 0; j < m.nj(); ++j) {
+    const Joint& jt = m.joints[j];
+    double target = q_desired[j];
+    if (jt.mimic_of >= 0) target = jt.mimic_multiplier * q_desired[jt.mimic_of] + jt.mimic_offset;
+    const double qj = d.q[jt.q_index], vj = d.v[jt.v_index];
+    const double kd = implicit ? jt.kd + dt * jt.kp : jt.kd;
+    double servo = jt.kp * (target - qj) - kd * vj;
+    double diag = implicit ? dt * kd : 0.0;
+    if (std::abs(servo) > jt.effort_limit) {
+      servo = std::copysign(jt.effort_limit, servo);
+      diag = 0.0;
+      ++s.clamped;
+    }
+    d.tau[jt.v_index] = servo - jt.damping * vj;
+    if (implicit) diag += dt * jt.damping;
+    d.extra_diag[j] = diag;
+    s.tau[jt.v_index] = servo;  // corrected below by the implicit part
+  }
+
+  const detail::ImplicitBodyDamping damping{d.damping_dtC.data(), d.body_touching.data()};
+  const VecX& qdd = detail::abaAfterKinematics(m, dyn, d.v, d.tau, &d.fext, d.extra_diag.data(), &damping);
+
+  // Sensors of this step's state.
+  if (implicit)
+    for (int j = 0; j < m.nj(); ++j) {
+      const Joint& jt = m.joints[j];
+      if (d.extra_diag[j] > dt * jt.damping) s.tau[jt.v_index] -= dt * (jt.kd + dt * jt.kp) * qdd[jt.v_index];
+    }
+  if (m.floating_base) {
+    const Pose& root = dyn.oMj[0];
+    s.root_position = root.p;
+    const Eigen::AngleAxisd aa(root.R);
+    s.root_rotation = aa.angle() * aa.axis();
+    const Vec3 vl = d.v.head<3>(), w = d.v.segment<3>(3);
+    s.imu_gyro = w;
+    s.imu_accel = qdd.head<3>() + w.cross(vl) - root.R.transpose() * m.gravity;
+  }
+
+  // Semi-implicit Euler: the new velocity moves the configuration.
+  d.v += dt * qdd;
+  integrate(m, d.q, d.v, dt, d.q);
+  d.time += dt;
+  ++d.steps;
+}
+
+double groundedRootHeight(const Model& model, const VecX& q) {
+  Data data(model);
+  VecX q0 = q;
+  if (model.floating_base) q0.head<3>().setZero();
+  forwardKinematics(model, data, q0);
+  double zmin = kFar;
+  for (int i = 0; i < model.nvertex(); ++i) zmin = std::min(zmin, (data.oMb[model.vertex_body[i]] * model.vertices[i]).z());
+  return model.nvertex() ? -zmin : 0.0;
+}
+
+}  // namespace simplan
