@@ -1,0 +1,251 @@
+// The simulator against closed forms: resting depth, sticking and sliding on an incline, rolling,
+// energy loss on impact, momentum in flight; and the bundled humanoid standing still.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "simplan/dynamics.hpp"
+#include "simplan/robot_loader.hpp"
+#include "simplan/simulator.hpp"
+#include "test_util.hpp"
+
+namespace fs = std::filesystem;
+
+namespace simplan {
+namespace {
+
+constexpr double kG = 9.81;
+
+// A one-link floating robot with the given collision element and contact parameters.
+Model oneBody(const std::string& name, const std::string& geometry, double mass, const std::string& inertia,
+              const std::string& contact, double spacing) {
+  const fs::path dir = fs::temp_directory_path() / ("simplan_sim_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::ofstream(dir / (name + ".urdf")) << "<robot name=\"" << name << "\"><link name=\"body\"><inertial><mass value=\""
+                                        << mass << "\"/>" << inertia << "</inertial><collision><geometry>" << geometry
+                                        << "</geometry></collision></link></robot>\n";
+  std::ofstream(dir / (name + ".yaml")) << "urdf: " << name << ".urdf\ngeometry: {spacing: " << spacing
+                                        << "}\ncontact:\n  default: " << contact << "\n";
+  return loadRobot((dir / (name + ".yaml")).string());
+}
+
+Model box(double mass, const Vec3& size, const std::string& contact, double spacing) {
+  const double ix = mass / 12 * (size.y() * size.y() + size.z() * size.z());
+  const double iy = mass / 12 * (size.x() * size.x() + size.z() * size.z());
+  const double iz = mass / 12 * (size.x() * size.x() + size.y() * size.y());
+  std::ostringstream g, in;
+  g << "<box size=\"" << size.x() << " " << size.y() << " " << size.z() << "\"/>";
+  in << "<inertia ixx=\"" << ix << "\" iyy=\"" << iy << "\" izz=\"" << iz << "\" ixy=\"0\" ixz=\"0\" iyz=\"0\"/>";
+  return oneBody("box", g.str(), mass, in.str(), contact, spacing);
+}
+
+VecX placed(const Model& m, const Vec3& p, const Mat3& R = Mat3::Identity()) {
+  VecX q = m.neutral();
+  q.head<3>() = p;
+  q.segment<4>(3) = Eigen::Quaterniond(R).coeffs();
+  return q;
+}
+
+Environment incline(double slope) {
+  Environment env;
+  env.planes.push_back({Eigen::AngleAxisd(slope, Vec3::UnitY()) * Vec3::UnitZ(), 0.0});
+  return env;
+}
+
+TEST(Simulator, BoxSettlesAtWeightOverStiffness) {
+  // 0.2 x 0.2 x 0.1 m at spacing 0.1: a 3 x 3 grid on the bottom face.
+  const Model m = box(10.0, Vec3(0.2, 0.2, 0.1), "{kp: 1.0e4, kd: 300, kp_h: 1.0e4, kd_h: 300, mu: 0.8}", 0.1);
+  const Simulator sim(m, Environment::flatGround());
+  SimData d(sim);
+  reset(sim, d, placed(m, Vec3(0, 0, 0.05)), VecX::Zero(m.nv));
+  for (int k = 0; k < 3000; ++k) step(sim, d, VecX());
+  const double depth = -(d.q[2] - 0.05);
+  EXPECT_NEAR(depth, 10.0 * kG / (9 * 1.0e4), 1e-9);
+  EXPECT_EQ(d.sensors.touching, 9);
+  EXPECT_EQ(d.sensors.sticking, 9);
+}
+
+TEST(Simulator, BlockSticksBelowFrictionAngleAndSlidesAbove) {
+  const double mu = 0.5;
+  const Model m = box(5.0, Vec3(0.2, 0.2, 0.1), "{kp: 2.0e4, kd: 500, kp_h: 2.0e4, kd_h: 500, mu: 0.5}", 0.1);
+  for (const double slope : {0.8 * std::atan(mu), 1.4 * std::atan(mu)}) {
+    SCOPED_TRACE(slope);
+    const Environment env = incline(slope);
+    const Simulator sim(m, env);
+    SimData d(sim);
+    const Mat3 R = Eigen::AngleAxisd(slope, Vec3::UnitY()).toRotationMatrix();
+    reset(sim, d, placed(m, R * Vec3(0, 0, 0.05), R), VecX::Zero(m.nv));
+    const Vec3 down = R * Vec3::UnitX();  // along the slope, downhill for a positive rotation about y
+    auto along = [&] { return d.q.head<3>().dot(down); };
+    for (int k = 0; k < 500; ++k) step(sim, d, VecX());
+    const double s0 = along();
+    const double t0 = d.time;
+    for (int k = 0; k < 1000; ++k) step(sim, d, VecX());
+    const double s1 = along();
+    for (int k = 0; k < 1000; ++k) step(sim, d, VecX());
+    const double s2 = along();
+    if (std::tan(slope) < mu) {
+      EXPECT_LT(std::abs(s2 - s0), 1e-5);
+    } else {
+      // Constant acceleration a: s(t0 + 2T) - 2 s(t0 + T) + s(t0) = a T^2.
+      const double T = 1.0;
+      const double a = (s2 - 2 * s1 + s0) / (T * T);
+      EXPECT_NEAR(a, kG * (std::sin(slope) - mu * std::cos(slope)), 0.01 * kG * std::sin(slope));
+      EXPECT_GT(d.sensors.sliding, 0);
+      (void)t0;
+    }
+  }
+}
+
+TEST(Simulator, SphereRollsDownAnInclineWithoutSlipping) {
+  // A solid sphere rolling without slipping accelerates at 5/7 g sin(slope), sliding at g sin(slope).
+  const double r = 0.1, mass = 2.0, slope = 0.2;
+  std::ostringstream in;
+  in << "<inertia ixx=\"" << 0.4 * mass * r * r << "\" iyy=\"" << 0.4 * mass * r * r << "\" izz=\""
+     << 0.4 * mass * r * r << "\" ixy=\"0\" ixz=\"0\" iyz=\"0\"/>";
+  const Model m = oneBody("ball", "<sphere radius=\"0.1\"/>", mass, in.str(),
+                          "{kp: 5.0e4, kd: 50, kp_h: 5.0e4, kd_h: 50, mu: 1.0}", 0.006);
+  const Simulator sim(m, incline(slope));
+  SimData d(sim);
+  const Mat3 R = Eigen::AngleAxisd(slope, Vec3::UnitY()).toRotationMatrix();
+  reset(sim, d, placed(m, R * Vec3(0, 0, r)), VecX::Zero(m.nv));
+  const Vec3 down = R * Vec3::UnitX();
+  std::vector<double> s;
+  for (int k = 0; k <= 1500; ++k) {
+    if (k % 500 == 0) s.push_back(d.q.head<3>().dot(down));
+    step(sim, d, VecX());
+  }
+  const double a = (s[3] - 2 * s[2] + s[1]) / (0.5 * 0.5);
+  EXPECT_NEAR(a, 5.0 / 7.0 * kG * std::sin(slope), 0.03 * kG * std::sin(slope));
+  // No slip: the contact point is at rest, v = w x r (root-frame velocities of a root at the centre).
+  const Mat3 Rb = Eigen::Quaterniond(d.q[6], d.q[3], d.q[4], d.q[5]).toRotationMatrix();
+  const Vec3 v = Rb * d.v.head<3>(), w = Rb * d.v.segment<3>(3);
+  const Vec3 contact_velocity = v + w.cross(-r * (R * Vec3::UnitZ()));
+  EXPECT_LT(contact_velocity.norm(), 0.02 * v.norm()) << "v " << v.transpose() << " w " << w.transpose();
+}
+
+TEST(Simulator, DampedDropLosesEnergy) {
+  const Model m = box(5.0, Vec3(0.2, 0.2, 0.1), "{kp: 2.0e4, kd: 100, kp_h: 2.0e4, kd_h: 100, mu: 0.8}", 0.1);
+  const Simulator sim(m, Environment::flatGround());
+  SimData d(sim);
+  const double h0 = 0.3;
+  reset(sim, d, placed(m, Vec3(0, 0, 0.05 + h0)), VecX::Zero(m.nv));
+  auto energy = [&] {
+    Data data(m);
+    return kineticEnergy(m, data, d.q, d.v) + potentialEnergy(m, data, d.q);
+  };
+  const double e0 = energy();
+  bool touched = false;
+  double apex_after = -1;
+  for (int k = 0; k < 3000; ++k) {
+    step(sim, d, VecX());
+    touched = touched || d.sensors.touching > 0;
+    if (touched && d.sensors.touching == 0) apex_after = std::max(apex_after, d.q[2] - 0.05);
+  }
+  EXPECT_TRUE(touched);
+  EXPECT_LT(apex_after, 0.5 * h0);  // any rebound is lower than the drop
+  EXPECT_LT(energy(), e0 - 0.9 * 5.0 * kG * h0);
+}
+
+TEST(Simulator, MomentumIsConservedInFlight) {
+  const Model m = loadRobot("humanoid32");
+  SimOptions opt;
+  opt.dt = 1e-4;  // the momentum map depends on q, so semi-implicit Euler keeps it to O(dt)
+  const Simulator sim(m, Environment::flatGround(), opt);
+  SimData d(sim);
+  std::mt19937 rng(3);
+  auto s = test::randomState(m, rng);
+  s.q.head<3>() = Vec3(0, 0, 20.0);
+  reset(sim, d, s.q, 0.2 * s.v);
+  Data data(m);
+  const Vec6 h0 = momentum(m, data, d.q, d.v);
+  const Vec3 c0 = centerOfMass(m, data, d.q);
+  VecX target = m.postures.at("kneel");
+  const int n = 2000;
+  for (int k = 0; k < n; ++k) step(sim, d, target);  // the servos work hard, internally
+  EXPECT_EQ(d.sensors.touching, 0);
+  const Vec6 h1 = momentum(m, data, d.q, d.v);
+  const Vec3 c1 = centerOfMass(m, data, d.q);
+  const double M = m.totalMass(), t = n * opt.dt;
+  const Vec3 dp = h1.tail<3>() - h0.tail<3>() - M * m.gravity * t;
+  EXPECT_LT(dp.norm(), 1e-3 * M * kG * t);
+  // Angular momentum about the centre of mass: L_O - c x p.
+  const Vec3 L0 = h0.head<3>() - c0.cross(h0.tail<3>()), L1 = h1.head<3>() - c1.cross(h1.tail<3>());
+  EXPECT_LT((L1 - L0).norm(), 1e-2 * std::max(1.0, L0.norm()));
+}
+
+class Humanoid : public ::testing::Test {
+ protected:
+  Humanoid() : m_(loadRobot("humanoid32")) {}
+  VecX standing() const {
+    VecX q = m_.neutral();
+    const VecX& j = m_.postures.at("stand");
+    for (int i = 0; i < m_.nj(); ++i) q[m_.nbase_q + i] = j[i];
+    q[2] = groundedRootHeight(m_, q);
+    return q;
+  }
+  Model m_;
+};
+
+TEST_F(Humanoid, AnchorsHoldAStandingRobotStill) {
+  const Simulator sim(m_, Environment::flatGround());
+  SimData d(sim);
+  reset(sim, d, standing(), VecX::Zero(m_.nv));
+  const VecX target = m_.postures.at("stand");
+  for (int k = 0; k < 2000; ++k) step(sim, d, target);
+  const Vec3 p2 = d.q.head<3>();
+  for (int k = 0; k < 8000; ++k) step(sim, d, target);
+  EXPECT_LT((d.q.head<3>() - p2).norm(), 1e-3);
+  EXPECT_EQ(d.sensors.sliding, 0);
+  // At rest the feet carry the weight, the IMU reads gravity and no rotation.
+  const double fz = d.sensors.foot_wrench[0][2] + d.sensors.foot_wrench[1][2];
+  EXPECT_NEAR(fz, m_.totalMass() * kG, 0.01 * m_.totalMass() * kG);
+  EXPECT_NEAR(d.sensors.imu_accel.norm(), kG, 0.01);
+  EXPECT_LT(d.sensors.imu_gyro.norm(), 1e-3);
+  EXPECT_EQ(d.sensors.env_collisions, 0);
+}
+
+TEST_F(Humanoid, LyingOnTheGroundCountsEnvironmentCollisions) {
+  const Simulator sim(m_, Environment::flatGround());
+  SimData d(sim);
+  VecX q = standing();
+  q.segment<4>(3) = Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Vec3::UnitY())).coeffs();
+  q[2] = groundedRootHeight(m_, q);
+  reset(sim, d, q, VecX::Zero(m_.nv));
+  int most = 0;
+  for (int k = 0; k < 200; ++k) {
+    step(sim, d, m_.postures.at("stand"));
+    most = std::max(most, d.sensors.env_collisions);
+  }
+  EXPECT_GT(most, 0);
+}
+
+TEST_F(Humanoid, TorqueIsClampedAtTheEffortLimit) {
+  const Simulator sim(m_, Environment::flatGround());
+  SimData d(sim);
+  reset(sim, d, standing(), VecX::Zero(m_.nv));
+  VecX target = m_.postures.at("stand");
+  const int knee = m_.jointIndex("l_knee_p");
+  target[knee] += 1.5;  // far from where the knee is: kp * 1.5 exceeds the effort limit
+  step(sim, d, target);
+  EXPECT_GE(d.sensors.clamped, 1);
+  EXPECT_DOUBLE_EQ(d.sensors.tau[m_.joints[knee].v_index], m_.joints[knee].effort_limit);
+}
+
+TEST_F(Humanoid, SameInputsGiveTheSameTrajectoryBitForBit) {
+  const Simulator sim(m_, Environment::flatGround());
+  SimData a(sim), b(sim);
+  const VecX q0 = standing();
+  reset(sim, a, q0, VecX::Zero(m_.nv));
+  reset(sim, b, q0, VecX::Zero(m_.nv));
+  const VecX target = m_.postures.at("kneel");
+  for (int k = 0; k < 1500; ++k) step(sim, a, target);
+  for (int k = 0; k < 1500; ++k) step(sim, b, target);
+  EXPECT_EQ(a.q, b.q);
+  EXPECT_EQ(a.v, b.v);
+}
+
+}  // namespace
+}  // namespace simplan
