@@ -30,6 +30,7 @@ find_package(Qhull REQUIRED CONFIG)
 find_package(assimp REQUIRED CONFIG)
 find_package(mujoco REQUIRED CONFIG)
 find_package(nlohmann_json REQUIRED CONFIG)
+find_package(ccd REQUIRED CONFIG)
 
 add_library(simplan_core STATIC
   src/config/yaml_reader.cpp
@@ -44,6 +45,7 @@ add_library(simplan_core STATIC
   src/dynamics/rnea.cpp
   src/dynamics/crba.cpp
   src/dynamics/energy.cpp
+  src/contact/self_collision.cpp
   src/mujoco/mujoco_robot.cpp
   src/simulator/simulator.cpp
   src/simulator/recording.cpp
@@ -52,7 +54,7 @@ target_include_directories(simplan_core PUBLIC include PRIVATE src)
 target_compile_definitions(simplan_core PRIVATE SIMPLAN_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(simplan_core
   PUBLIC Eigen3::Eigen
-  PRIVATE urdfdom::urdfdom_model tinyxml2::tinyxml2 yaml-cpp Qhull::qhull_r assimp::assimp mujoco::mujoco)
+  PRIVATE urdfdom::urdfdom_model tinyxml2::tinyxml2 yaml-cpp Qhull::qhull_r assimp::assimp mujoco::mujoco ccd)
 
 add_executable(simplan
   src/cli/main.cpp
@@ -60,6 +62,7 @@ add_executable(simplan
   src/cli/cmd_info.cpp
   src/cli/cmd_fd.cpp
   src/cli/cmd_sim.cpp
+  src/cli/cmd_bench.cpp
 )
 target_include_directories(simplan PRIVATE src)
 target_link_libraries(simplan PRIVATE simplan_core CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -8,6 +8,7 @@ add_executable(simplan_tests
   robot_loader_test.cpp
   dynamics_test.cpp
   cli_test.cpp
+  self_collision_test.cpp
   simulator_test.cpp
   oracle/urdf_for_mujoco.cpp
   mujoco_oracle_test.cpp

@@ -48,6 +48,14 @@ struct Joint {
   double mirror_sign = 1;
 };
 
+// A few contact vertices close together: the simulator tests the cluster's sphere before its vertices.
+struct VertexCluster {
+  int begin = 0, end = 0;          // vertices [begin, end) of one body
+  Vec3 center = Vec3::Zero();      // in the body frame
+  double radius = 0;
+  Vec3 jcenter = Vec3::Zero();     // derived by Model::finalize(): centre in the joint frame
+};
+
 struct Body {
   std::string name;  // the URDF link whose frame is this body's frame
   int parent = -1;   // -1 for the root
@@ -60,6 +68,7 @@ struct Body {
   Mat3 inertia = Mat3::Zero();  // about com
   // Contact vertices of this body are Model::vertices[vertex_begin, vertex_end).
   int vertex_begin = 0, vertex_end = 0;
+  int cluster_begin = 0, cluster_end = 0;  // Model::clusters of this body
   geometry::Sphere bound;     // encloses the vertices (broad phase)
   geometry::ConvexHull hull;  // of the vertices (self-collision)
 
@@ -124,6 +133,7 @@ struct Model {
   std::vector<int> vertex_group; // (nvertex) index into contact_groups
   std::vector<ContactGroup> contact_groups;  // group 0 is "default"
   std::vector<Vec3> jvertices;   // (nvertex) derived by finalize(): vertices in their body's joint frame
+  std::vector<VertexCluster> clusters;  // grouped by body (Body::cluster_begin)
 
   // Collision checks for the objective (overlay `collision`). Frames whose vertices below an
   // environment surface count as collisions; empty means the default: every link off the legs

@@ -110,6 +110,7 @@ struct SimData {
   std::vector<Vec3> anchor;    // (nvertex) friction anchor, valid where anchored
   std::vector<char> anchored;  // (nvertex)
   std::vector<char> body_touching;  // (nbody) some vertex of the body was below a surface last step
+  std::vector<char> cluster_touching;  // (nclusters) likewise per vertex cluster
   std::vector<Vec6> fext;      // (nbody) contact forces, world-frame spatial
   std::vector<Mat6> damping_dtC;  // (nbody) dt x contact damping matrix, taken implicitly (simulator.cpp)
   VecX tau;                    // (nv) scratch: explicit joint torques

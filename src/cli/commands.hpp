@@ -42,4 +42,14 @@ struct SimArgs {
 };
 int runSim(const SimArgs& args);
 
+struct BenchSimArgs {
+  RobotArgs robot;
+  long steps = 10000;
+  int repeats = 3;
+  double tilt = 0.3;  // initial forward pitch of the root [rad]: enough to topple
+  bool json = false;
+  bool vs_mujoco = false;
+};
+int runBenchSim(const BenchSimArgs& args);
+
 }  // namespace simplan::cli

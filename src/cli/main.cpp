@@ -49,6 +49,18 @@ int main(int argc, char** argv) {
   sim_cmd->add_option("--record-every", sim.record_every, "record every N steps")->check(CLI::PositiveNumber);
   sim_cmd->add_flag("--anchor-drag", sim.anchor_drag, "drag sliding anchors instead of resetting them");
 
+  auto* bench_cmd = app.add_subcommand("bench", "benchmarks");
+  bench_cmd->require_subcommand(1);
+  simplan::cli::BenchSimArgs bsim;
+  auto* bsim_cmd = bench_cmd->add_subcommand("sim", "time the topple scenario (reference Fig. 2)");
+  bsim_cmd->add_option("--robot", bsim.robot.robot, "URDF, overlay .yaml or bundled robot name")->required();
+  bsim_cmd->add_option("--package-path", bsim.robot.package_paths, "resolve package://NAME/ to DIR (NAME=DIR)");
+  bsim_cmd->add_option("--steps", bsim.steps, "steps of 1 ms per run")->check(CLI::PositiveNumber);
+  bsim_cmd->add_option("--repeats", bsim.repeats, "runs per engine; the median is reported")->check(CLI::PositiveNumber);
+  bsim_cmd->add_option("--tilt", bsim.tilt, "initial forward pitch of the root [rad]");
+  bsim_cmd->add_flag("--json", bsim.json, "print one JSON object");
+  bsim_cmd->add_flag("--vs-mujoco", bsim.vs_mujoco, "run the same scenario in MuJoCo in the same process");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -60,6 +72,7 @@ int main(int argc, char** argv) {
     if (*info_cmd) return simplan::cli::runInfo(info);
     if (*fd_cmd) return simplan::cli::runFd(fd);
     if (*sim_cmd) return simplan::cli::runSim(sim);
+    if (*bsim_cmd) return simplan::cli::runBenchSim(bsim);
   } catch (const simplan::Error& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 2;

@@ -50,6 +50,7 @@ void Model::finalize() {
     }
     b.jbound_center = b.jQ.transpose() * b.bound.center;
   }
+  for (VertexCluster& c : clusters) c.jcenter = bodies[vertex_body[c.begin]].jQ.transpose() * c.center;
   jvertices.resize(vertices.size());
   for (size_t i = 0; i < vertices.size(); ++i)
     jvertices[i] = bodies[vertex_body[i]].jQ.transpose() * vertices[i];

@@ -152,6 +152,32 @@ struct InertiaSum {
   }
 };
 
+// Splits order[begin, end) at the median of the longest axis until a part has at most
+// kClusterSize vertices, so that the simulator can skip whole clusters far from any surface.
+constexpr int kClusterSize = 16;
+void clusterVertices(const std::vector<Vec3>& pts, std::vector<int>& order, int begin, int end, int offset,
+                     std::vector<VertexCluster>& out) {
+  if (end <= begin) return;
+  Vec3 lo = pts[order[begin]], hi = lo;
+  for (int i = begin; i < end; ++i) lo = lo.cwiseMin(pts[order[i]]), hi = hi.cwiseMax(pts[order[i]]);
+  if (end - begin <= kClusterSize) {
+    std::vector<Vec3> part;
+    for (int i = begin; i < end; ++i) part.push_back(pts[order[i]]);
+    const geometry::Sphere s = geometry::boundingSphere(part);
+    out.push_back({offset + begin, offset + end, s.center, s.radius});
+    return;
+  }
+  int axis;
+  (hi - lo).maxCoeff(&axis);
+  const int mid = (begin + end) / 2;
+  // Ties broken by index keep the split deterministic.
+  std::nth_element(order.begin() + begin, order.begin() + mid, order.begin() + end, [&](int a, int b) {
+    return pts[a][axis] < pts[b][axis] || (pts[a][axis] == pts[b][axis] && a < b);
+  });
+  clusterVertices(pts, order, begin, mid, offset, out);
+  clusterVertices(pts, order, mid, end, offset, out);
+}
+
 class Loader {
  public:
   Loader(const std::string& urdf_path, const Overlay* overlay, const LoadOptions& options)
@@ -439,7 +465,12 @@ Model Loader::load() {
   for (int b = 0; b < m_.nbody(); ++b) {
     Body& body = m_.bodies[b];
     body.vertex_begin = m_.nvertex();
-    for (size_t k = 0; k < verts[b].size(); ++k) {
+    body.cluster_begin = static_cast<int>(m_.clusters.size());
+    std::vector<int> order(verts[b].size());
+    for (size_t k = 0; k < order.size(); ++k) order[k] = static_cast<int>(k);
+    clusterVertices(verts[b], order, 0, static_cast<int>(order.size()), body.vertex_begin, m_.clusters);
+    body.cluster_end = static_cast<int>(m_.clusters.size());
+    for (int k : order) {
       m_.vertices.push_back(verts[b][k]);
       m_.vertex_body.push_back(b);
       m_.vertex_frame.push_back(vframe[b][k]);

@@ -35,7 +35,8 @@ Simulator::Simulator(const Model& model, Environment env, SimOptions options)
     : model_(model), env_(std::move(env)), options_(options) {
   if (const std::string why = options_.validate(); !why.empty()) throw Error("", 0, "simulator options", why);
   for (const Plane& p : env_.planes)
-    if (std::abs(p.normal.norm() - 1.0) > 1e-9) throw Error("", 0, "environment", "plane normal must be a unit vector");
+    if (std::abs(p.normal.norm() - 1.0) > 1e-9)
+      throw Error("", 0, "environment", "plane normal must be a unit vector");
 
   env_collision_vertex_.assign(model.nvertex(), 0);
   if (!model.env_collision_frames.empty()) {
@@ -59,6 +60,7 @@ SimData::SimData(const Simulator& sim) : dyn(sim.model()) {
   anchor.assign(m.nvertex(), Vec3::Zero());
   anchored.assign(m.nvertex(), 0);
   body_touching.assign(m.nbody(), 0);
+  cluster_touching.assign(m.clusters.size(), 0);
   fext.assign(m.nbody(), Vec6::Zero());
   damping_dtC.assign(m.nbody(), Mat6::Zero());
   tau = VecX::Zero(m.nv);
@@ -75,6 +77,7 @@ void reset(const Simulator& sim, SimData& d, const VecX& q, const VecX& v) {
   d.steps = 0;
   std::fill(d.anchored.begin(), d.anchored.end(), 0);
   std::fill(d.body_touching.begin(), d.body_touching.end(), 0);
+  std::fill(d.cluster_touching.begin(), d.cluster_touching.end(), 0);
 }
 
 namespace {
@@ -134,6 +137,8 @@ void contactForces(const Simulator& sim, SimData& d) {
     if (!sphereNearEnvironment(env, X * body.jbound_center, body.bound.radius)) {
       if (d.body_touching[b]) {
         std::fill(d.anchored.begin() + body.vertex_begin, d.anchored.begin() + body.vertex_end, 0);
+        std::fill(d.cluster_touching.begin() + body.cluster_begin,
+                  d.cluster_touching.begin() + body.cluster_end, 0);
         d.body_touching[b] = 0;
       }
       continue;
@@ -150,66 +155,78 @@ void contactForces(const Simulator& sim, SimData& d) {
     Mat6& C = d.damping_dtC[b];
     C.setZero();
     bool any = false;
-    for (int i = body.vertex_begin; i < body.vertex_end; ++i) {
-      const Vec3 x = X * m.jvertices[i];
-      Vec3 n;
-      const double depth = penetration(env, x, n);
-      if (depth <= 0) {
-        d.anchored[i] = 0;
+    for (int ci = body.cluster_begin; ci < body.cluster_end; ++ci) {
+      const VertexCluster& cl = m.clusters[ci];
+      if (!sphereNearEnvironment(env, X * cl.jcenter, cl.radius)) {
+        if (d.cluster_touching[ci]) {
+          std::fill(d.anchored.begin() + cl.begin, d.anchored.begin() + cl.end, 0);
+          d.cluster_touching[ci] = 0;
+        }
         continue;
       }
-      any = true;
-      ++s.touching;
-      s.env_collisions += env_vertex[i];
-      const ContactParams& cp = m.contact_groups[m.vertex_group[i]].params;
-      const Vec3 vel = vo + w.cross(x);
-      const double vn = n.dot(vel);
-      const double fn = std::max(0.0, cp.kp * depth - cp.kd * vn);  // never pulls
-      Vec3 f = fn * n;
-      double a = 0, bn = fn > 0 ? cp.kd : 0.0;
-      if (!d.anchored[i]) {
-        // First step below the surface: the anchor is where the vertex touched.
-        d.anchor[i] = x;
-        d.anchored[i] = 1;
-      } else if (fn > 0) {
-        Vec3 stretch = x - d.anchor[i];
-        stretch -= n.dot(stretch) * n;
-        const Vec3 vt = vel - vn * n;
-        Vec3 ft = -cp.kp_h * stretch - cp.kd_h * vt;
-        const double cap = cp.mu * fn, mag = ft.norm();
-        if (mag > cap) {
-          ft *= cap / mag;
-          ++s.sliding;
-          if (drag && cp.kp_h > 0)
-            d.anchor[i] = x + ft / cp.kp_h;  // spring force at the anchor equals the cap
-          else
-            d.anchor[i] = x;
-        } else {
-          ++s.sticking;
-          a = cp.kd_h;
-          bn = cp.kd - cp.kd_h;
+      bool cluster_any = false;
+      for (int i = cl.begin; i < cl.end; ++i) {
+        const Vec3 x = X * m.jvertices[i];
+        Vec3 n;
+        const double depth = penetration(env, x, n);
+        if (depth <= 0) {
+          d.anchored[i] = 0;
+          continue;
         }
-        f += ft;
-      } else {
-        d.anchor[i] = x;  // leaving: no normal force, so no friction either
+        any = cluster_any = true;
+        ++s.touching;
+        s.env_collisions += env_vertex[i];
+        const ContactParams& cp = m.contact_groups[m.vertex_group[i]].params;
+        const Vec3 vel = vo + w.cross(x);
+        const double vn = n.dot(vel);
+        const double fn = std::max(0.0, cp.kp * depth - cp.kd * vn);  // never pulls
+        Vec3 f = fn * n;
+        double a = 0, bn = fn > 0 ? cp.kd : 0.0;
+        if (!d.anchored[i]) {
+          // First step below the surface: the anchor is where the vertex touched.
+          d.anchor[i] = x;
+          d.anchored[i] = 1;
+        } else if (fn > 0) {
+          Vec3 stretch = x - d.anchor[i];
+          stretch -= n.dot(stretch) * n;
+          const Vec3 vt = vel - vn * n;
+          Vec3 ft = -cp.kp_h * stretch - cp.kd_h * vt;
+          const double cap = cp.mu * fn, mag = ft.norm();
+          if (mag > cap) {
+            ft *= cap / mag;
+            ++s.sliding;
+            if (drag && cp.kp_h > 0)
+              d.anchor[i] = x + ft / cp.kp_h;  // spring force at the anchor equals the cap
+            else
+              d.anchor[i] = x;
+          } else {
+            ++s.sticking;
+            a = cp.kd_h;
+            bn = cp.kd - cp.kd_h;
+          }
+          f += ft;
+        } else {
+          d.anchor[i] = x;  // leaving: no normal force, so no friction either
+        }
+        if (a != 0) {
+          a0 += a;
+          a1 += a * x;
+          a2.noalias() += (a * x) * x.transpose();
+        }
+        if (bn != 0) {
+          Vec6 g;
+          g.head<3>() = x.cross(n);
+          g.tail<3>() = n;
+          C.noalias() += (bn * g) * g.transpose();
+        }
+        d.fext[b].head<3>() += x.cross(f);
+        d.fext[b].tail<3>() += f;
+        if (side >= 0) {
+          force += f;
+          moment += x.cross(f);
+        }
       }
-      if (a != 0) {
-        a0 += a;
-        a1 += a * x;
-        a2.noalias() += (a * x) * x.transpose();
-      }
-      if (bn != 0) {
-        Vec6 g;
-        g.head<3>() = x.cross(n);
-        g.tail<3>() = n;
-        C.noalias() += (bn * g) * g.transpose();
-      }
-      d.fext[b].head<3>() += x.cross(f);
-      d.fext[b].tail<3>() += f;
-      if (side >= 0) {
-        force += f;
-        moment += x.cross(f);
-      }
+      d.cluster_touching[ci] = cluster_any;
     }
     if (a0 != 0) {
       C.topLeftCorner<3, 3>() += a2.trace() * Mat3::Identity() - a2;
@@ -302,7 +319,8 @@ double groundedRootHeight(const Model& model, const VecX& q) {
   if (model.floating_base) q0.head<3>().setZero();
   forwardKinematics(model, data, q0);
   double zmin = kFar;
-  for (int i = 0; i < model.nvertex(); ++i) zmin = std::min(zmin, (data.oMb[model.vertex_body[i]] * model.vertices[i]).z());
+  for (int i = 0; i < model.nvertex(); ++i)
+    zmin = std::min(zmin, (data.oMb[model.vertex_body[i]] * model.vertices[i]).z());
   return model.nvertex() ? -zmin : 0.0;
 }
 
