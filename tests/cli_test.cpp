@@ -3,6 +3,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <nlohmann/json.hpp>
 
 #include "simplan/dynamics.hpp"
@@ -106,6 +107,58 @@ TEST(Cli, FdMatchesLibraryAba) {
   expectOneLineError(test::run(kBin + " fd biped12 --state " + bad), "q.no_such_joint");
   const std::string typo = tempFile("typo.json", R"({"qq": {}})");
   expectOneLineError(test::run(kBin + " fd biped12 --state " + typo), "'qq'");
+}
+
+}  // namespace
+}  // namespace simplan
+
+namespace simplan {
+namespace {
+
+std::vector<std::string> splitLine(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string c;
+  while (std::getline(ss, c, ',')) out.push_back(c);
+  return out;
+}
+
+TEST(Cli, SimWritesTheDocumentedTrajectoryCsv) {
+  const fs::path out = fs::temp_directory_path() / ("simplan_cli_sim_" + std::to_string(::getpid()));
+  const auto r = test::run(kBin + " sim biped12 --hold --duration 0.25 --out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::ifstream in(out / "trajectory.csv");
+  std::string line;
+  ASSERT_TRUE(std::getline(in, line));
+  const auto header = splitLine(line);
+  const Model m = loadRobot("biped12");
+  EXPECT_EQ(header.size(), 1 + 4 * m.nj() + 6 + 12 + 6u);
+  EXPECT_EQ(header[0], "time");
+  EXPECT_EQ(header[1], "qd_" + m.joints[0].name);
+  int rows = 0;
+  double last_time = -1;
+  while (std::getline(in, line)) {
+    const auto cells = splitLine(line);
+    ASSERT_EQ(cells.size(), header.size());
+    const double t = std::stod(cells[0]);
+    EXPECT_GT(t, last_time);
+    last_time = t;
+    ++rows;
+  }
+  EXPECT_EQ(rows, 250);
+
+  // The recording replays as a target file; a broken target file is one line naming row and column.
+  const auto replay = test::run(kBin + " sim biped12 --trajectory " + (out / "trajectory.csv").string() +
+                                " --duration 0.05 --out " + (out / "replay").string());
+  EXPECT_EQ(replay.exit_code, 0) << replay.output;
+  const std::string bad = tempFile("targets.csv", "time,l_knee_p\n0,0.1\n0.5,nan\n");
+  expectOneLineError(test::run(kBin + " sim biped12 --trajectory " + bad + " --duration 0.1 --out " + out.string()),
+                     bad + ":3: 'l_knee_p'");
+  const std::string unknown = tempFile("targets2.csv", "time,no_joint\n0,0.1\n");
+  expectOneLineError(
+      test::run(kBin + " sim biped12 --trajectory " + unknown + " --duration 0.1 --out " + out.string()),
+      "'no_joint'");
+  fs::remove_all(out);
 }
 
 }  // namespace
