@@ -88,13 +88,14 @@ inline void worldInertiaAndBias(const Body& body, const Pose& X, const Vec6& v, 
   // A = Ic + m (|c|^2 I - c c^T), the rotational block about the world origin.
   const double a00 = i00 + mcc - mx * c.x(), a11 = i11 + mcc - my * c.y(), a22 = i22 + mcc - mz * c.z();
   const double a01 = i01 - mx * c.y(), a02 = i02 - mx * c.z(), a12 = i12 - my * c.z();
+  // Off-diagonal blocks: top right m [c]x, bottom left its transpose -m [c]x.
   double* o = I.data();  // column-major
-  o[0] = a00, o[1] = a01, o[2] = a02, o[3] = 0, o[4] = mz, o[5] = -my;
-  o[6] = a01, o[7] = a11, o[8] = a12, o[9] = -mz, o[10] = 0, o[11] = mx;
-  o[12] = a02, o[13] = a12, o[14] = a22, o[15] = my, o[16] = -mx, o[17] = 0;
-  o[18] = 0, o[19] = -mz, o[20] = my, o[21] = m, o[22] = 0, o[23] = 0;
-  o[24] = mz, o[25] = 0, o[26] = -mx, o[27] = 0, o[28] = m, o[29] = 0;
-  o[30] = -my, o[31] = mx, o[32] = 0, o[33] = 0, o[34] = 0, o[35] = m;
+  o[0] = a00, o[1] = a01, o[2] = a02, o[3] = 0, o[4] = -mz, o[5] = my;
+  o[6] = a01, o[7] = a11, o[8] = a12, o[9] = mz, o[10] = 0, o[11] = -mx;
+  o[12] = a02, o[13] = a12, o[14] = a22, o[15] = -my, o[16] = mx, o[17] = 0;
+  o[18] = 0, o[19] = mz, o[20] = -my, o[21] = m, o[22] = 0, o[23] = 0;
+  o[24] = -mz, o[25] = 0, o[26] = mx, o[27] = 0, o[28] = m, o[29] = 0;
+  o[30] = my, o[31] = -mx, o[32] = 0, o[33] = 0, o[34] = 0, o[35] = m;
 
   // Bias v x* (I v) from the momentum: h = I v = [A w + mc x vo; m vo - mc x w].
   const double wx = v[0], wy = v[1], wz = v[2], vx = v[3], vy = v[4], vz = v[5];
