@@ -222,6 +222,31 @@ TEST_F(Humanoid, LyingOnTheGroundCountsEnvironmentCollisions) {
   EXPECT_GT(most, 0);
 }
 
+TEST_F(Humanoid, HandInTheChestCountsASelfCollision) {
+  LoadOptions fixed;
+  fixed.fixed_base = true;
+  const Model m = loadRobot("humanoid32", fixed);
+  SimOptions opt;
+  opt.self_collision_every = 1;
+  const Simulator sim(m, Environment{}, opt);
+  SimData d(sim);
+  VecX target = m.postures.at("stand");
+  reset(sim, d, target, VecX::Zero(m.nv));
+  step(sim, d, target);
+  EXPECT_EQ(d.sensors.self_collisions, 0);
+  // The left hand driven into the chest.
+  target[m.jointIndex("l_shoulder_p")] = -0.75;
+  target[m.jointIndex("l_shoulder_r")] = 0.4;
+  target[m.jointIndex("l_shoulder_y")] = -1.8;
+  target[m.jointIndex("l_elbow_p")] = -2.0;
+  int most = 0;
+  for (int k = 0; k < 1500; ++k) {
+    step(sim, d, target);
+    most = std::max(most, d.sensors.self_collisions);
+  }
+  EXPECT_GT(most, 0);
+}
+
 TEST_F(Humanoid, TorqueIsClampedAtTheEffortLimit) {
   const Simulator sim(m_, Environment::flatGround());
   SimData d(sim);

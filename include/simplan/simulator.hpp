@@ -26,6 +26,7 @@
 
 #include "simplan/dynamics.hpp"
 #include "simplan/model.hpp"
+#include "simplan/self_collision.hpp"
 
 namespace simplan {
 
@@ -56,7 +57,9 @@ struct SimOptions {
   double dt = 1e-3;                        // time step [s]
   AnchorMode anchor = AnchorMode::Reset;   // what a sliding vertex does to its anchor
   bool implicit_pd = true;                 // PD (and joint damping) implicit in the new velocity
-  int self_collision_every = 1;            // check self-collision every N steps; 0 turns it off
+  // Check self-collision every N steps (0: never). A check costs about two steps on humanoid32, so
+  // the default looks every 10 ms; Sensors::self_collisions holds the last check's count.
+  int self_collision_every = 10;
   // Returns "" when valid, else why not.
   std::string validate() const;
 };
@@ -72,7 +75,7 @@ struct Sensors {
   Vec3 imu_accel = Vec3::Zero();      // root-origin proper acceleration (gravity included), root frame
   int touching = 0, sticking = 0, sliding = 0;  // vertices below a surface, of which held or slipping
   int env_collisions = 0;   // vertices of the collision-checked links below a surface
-  int self_collisions = 0;  // body pairs whose hulls intersect (when checked this step)
+  int self_collisions = 0;  // body pairs whose hulls intersect, at the last check
 };
 
 class Simulator {
@@ -90,6 +93,9 @@ class Simulator {
   const std::vector<char>& envCollisionVertex() const { return env_collision_vertex_; }
   // Frames of the feet (Model::left_foot, right_foot) and the bodies carrying them, or -1.
   int footBody(int side) const { return foot_body_[side]; }
+  // Body pairs checked for self-collision: non-adjacent, not in the overlay's ignore list, and not
+  // already intersecting at the neutral posture.
+  const SelfCollisionPairs& selfCollisionPairs() const { return self_pairs_; }
 
  private:
   const Model& model_;
@@ -97,6 +103,7 @@ class Simulator {
   SimOptions options_;
   std::vector<char> env_collision_vertex_;
   std::array<int, 2> foot_body_{-1, -1};
+  SelfCollisionPairs self_pairs_;
 };
 
 // One rollout's state and scratch, sized once for its Simulator.
@@ -115,6 +122,7 @@ struct SimData {
   std::vector<Mat6> damping_dtC;  // (nbody) dt x contact damping matrix, taken implicitly (simulator.cpp)
   VecX tau;                    // (nv) scratch: explicit joint torques
   VecX extra_diag;             // (nj) scratch: implicit PD diagonal
+  std::vector<Pose> body_poses;  // (nbody) scratch: body frames for the self-collision check
   Sensors sensors;
 };
 

@@ -49,6 +49,10 @@ Simulator::Simulator(const Model& model, Environment env, SimOptions options)
   }
   if (model.left_foot >= 0) foot_body_[0] = model.frames[model.left_foot].body;
   if (model.right_foot >= 0) foot_body_[1] = model.frames[model.right_foot].body;
+
+  Data data(model);
+  forwardKinematics(model, data, model.neutral());
+  self_pairs_ = simplan::selfCollisionPairs(model, data.oMb, model.self_collision_ignore);
 }
 
 Simulator::~Simulator() = default;
@@ -65,6 +69,7 @@ SimData::SimData(const Simulator& sim) : dyn(sim.model()) {
   damping_dtC.assign(m.nbody(), Mat6::Zero());
   tau = VecX::Zero(m.nv);
   extra_diag = VecX::Zero(m.nj());
+  body_poses.resize(m.nbody());
   sensors.tau = VecX::Zero(m.nv);
 }
 
@@ -78,6 +83,7 @@ void reset(const Simulator& sim, SimData& d, const VecX& q, const VecX& v) {
   std::fill(d.anchored.begin(), d.anchored.end(), 0);
   std::fill(d.body_touching.begin(), d.body_touching.end(), 0);
   std::fill(d.cluster_touching.begin(), d.cluster_touching.end(), 0);
+  d.sensors.self_collisions = 0;
 }
 
 namespace {
@@ -304,6 +310,12 @@ void step(const Simulator& sim, SimData& d, const VecX& q_desired) {
     const Vec3 vl = d.v.head<3>(), w = d.v.segment<3>(3);
     s.imu_gyro = w;
     s.imu_accel = qdd.head<3>() + w.cross(vl) - root.R.transpose() * m.gravity;
+  }
+
+  const int every = sim.options().self_collision_every;
+  if (every > 0 && d.steps % every == 0) {
+    for (int b = 0; b < m.nbody(); ++b) d.body_poses[b] = Pose(dyn.oMj[b].R * m.bodies[b].jQ.transpose(), dyn.oMj[b].p);
+    s.self_collisions = countSelfCollisions(m, d.body_poses, sim.selfCollisionPairs());
   }
 
   // Semi-implicit Euler: the new velocity moves the configuration.
