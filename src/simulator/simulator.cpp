@@ -17,6 +17,8 @@ std::string SimOptions::validate() const {
 
 namespace {
 
+constexpr size_t kMaxPlanes = 16;  // planes seen from a body's frame are kept on the stack
+
 // Bodies on the chains from the root to each foot (the root itself excluded), and all below them.
 std::vector<char> legBodies(const Model& m) {
   std::vector<char> leg(m.nbody(), 0);
@@ -113,16 +115,20 @@ inline double penetration(const Environment& env, const Vec3& x, Vec3& normal) {
   return best;
 }
 
-// Whether a sphere (centre c, radius r) can reach into the environment.
-inline bool sphereNearEnvironment(const Environment& env, const Vec3& c, double r) {
-  for (const Plane& p : env.planes)
-    if (p.normal.dot(c) - p.offset < r) return true;
+inline bool sphereNearBoxes(const Environment& env, const Vec3& c, double r) {
   for (const StaticBox& b : env.boxes) {
     const Vec3 xl = b.pose.R.transpose() * (c - b.pose.p);
     const Vec3 outside = (xl.cwiseAbs() - b.half_extents).cwiseMax(0.0);
     if (outside.squaredNorm() < r * r) return true;
   }
   return false;
+}
+
+// Whether a sphere (centre c, radius r) can reach into the environment.
+inline bool sphereNearEnvironment(const Environment& env, const Vec3& c, double r) {
+  for (const Plane& p : env.planes)
+    if (p.normal.dot(c) - p.offset < r) return true;
+  return sphereNearBoxes(env, c, r);
 }
 
 void contactForces(const Simulator& sim, SimData& d) {
@@ -135,6 +141,8 @@ void contactForces(const Simulator& sim, SimData& d) {
   Vec3 foot_force[2] = {Vec3::Zero(), Vec3::Zero()}, foot_moment[2] = {Vec3::Zero(), Vec3::Zero()};
 
   const double dt = sim.options().dt;
+  std::array<Vec3, kMaxPlanes> plane_n;
+  std::array<double, kMaxPlanes> plane_o;
   for (int b = 0; b < m.nbody(); ++b) {
     d.fext[b].setZero();
     const Body& body = m.bodies[b];
@@ -155,12 +163,16 @@ void contactForces(const Simulator& sim, SimData& d) {
     // The vertices' dampers D_i = a_i I + b_i n n^T, summed into C = sum G_i^T D_i G_i with
     // G_i = [-[x]x, I] (spatial velocity to point velocity): the isotropic parts through moments of
     // the a_i, the normal parts as rank-one terms.
-    double a0 = 0;
-    Vec3 a1 = Vec3::Zero();
-    Mat3 a2 = Mat3::Zero();
+    double a0 = 0, b0 = 0;
+    Vec3 a1 = Vec3::Zero(), b1 = Vec3::Zero(), n0 = Vec3::Zero();
+    Mat3 a2 = Mat3::Zero(), b2 = Mat3::Zero();
     Mat6& C = d.damping_dtC[b];
     C.setZero();
     bool any = false;
+    for (size_t k = 0; k < env.planes.size(); ++k) {
+      plane_n[k] = X.R.transpose() * env.planes[k].normal;
+      plane_o[k] = env.planes[k].offset - env.planes[k].normal.dot(X.p);
+    }
     for (int ci = body.cluster_begin; ci < body.cluster_end; ++ci) {
       const VertexCluster& cl = m.clusters[ci];
       if (!sphereNearEnvironment(env, X * cl.jcenter, cl.radius)) {
@@ -171,8 +183,20 @@ void contactForces(const Simulator& sim, SimData& d) {
         continue;
       }
       bool cluster_any = false;
+      // Planes seen from the joint frame turn the per-vertex rejection into one dot product per
+      // plane: n.(R v + p) = (R^T n).v + n.p. Near a box every vertex takes the world-frame test.
+      const bool near_box = !env.boxes.empty() && sphereNearBoxes(env, X * cl.jcenter, cl.radius);
       for (int i = cl.begin; i < cl.end; ++i) {
-        const Vec3 x = X * m.jvertices[i];
+        const Vec3& vj = m.jvertices[i];
+        if (!near_box) {
+          bool below = false;
+          for (size_t k = 0; k < env.planes.size(); ++k) below = below || plane_o[k] - plane_n[k].dot(vj) > 0;
+          if (!below) {
+            d.anchored[i] = 0;
+            continue;
+          }
+        }
+        const Vec3 x = X * vj;
         Vec3 n;
         const double depth = penetration(env, x, n);
         if (depth <= 0) {
@@ -220,10 +244,18 @@ void contactForces(const Simulator& sim, SimData& d) {
           a2.noalias() += (a * x) * x.transpose();
         }
         if (bn != 0) {
-          Vec6 g;
-          g.head<3>() = x.cross(n);
-          g.tail<3>() = n;
-          C.noalias() += (bn * g) * g.transpose();
+          if (b0 == 0 || n == n0) {
+            // Same surface normal as the body's first vertex (a plane): moments suffice.
+            n0 = n;
+            b0 += bn;
+            b1 += bn * x;
+            b2.noalias() += (bn * x) * x.transpose();
+          } else {
+            Vec6 g;
+            g.head<3>() = x.cross(n);
+            g.tail<3>() = n;
+            C.noalias() += (bn * g) * g.transpose();
+          }
         }
         d.fext[b].head<3>() += x.cross(f);
         d.fext[b].tail<3>() += f;
@@ -233,6 +265,15 @@ void contactForces(const Simulator& sim, SimData& d) {
         }
       }
       d.cluster_touching[ci] = cluster_any;
+    }
+    if (b0 != 0) {
+      // sum b g g^T with g = [x x n0; n0] = [-N x; n0], N = [n0]x.
+      const Mat3 N = skew(n0);
+      const Vec3 Nb1 = N * b1;
+      C.topLeftCorner<3, 3>() += N * b2 * N.transpose();
+      C.topRightCorner<3, 3>() -= Nb1 * n0.transpose();
+      C.bottomLeftCorner<3, 3>() -= n0 * Nb1.transpose();
+      C.bottomRightCorner<3, 3>() += b0 * (n0 * n0.transpose());
     }
     if (a0 != 0) {
       C.topLeftCorner<3, 3>() += a2.trace() * Mat3::Identity() - a2;
@@ -314,7 +355,8 @@ void step(const Simulator& sim, SimData& d, const VecX& q_desired) {
 
   const int every = sim.options().self_collision_every;
   if (every > 0 && d.steps % every == 0) {
-    for (int b = 0; b < m.nbody(); ++b) d.body_poses[b] = Pose(dyn.oMj[b].R * m.bodies[b].jQ.transpose(), dyn.oMj[b].p);
+    for (int b = 0; b < m.nbody(); ++b)
+      d.body_poses[b] = Pose(dyn.oMj[b].R * m.bodies[b].jQ.transpose(), dyn.oMj[b].p);
     s.self_collisions = countSelfCollisions(m, d.body_poses, sim.selfCollisionPairs());
   }
 
