@@ -31,6 +31,7 @@ find_package(assimp REQUIRED CONFIG)
 find_package(mujoco REQUIRED CONFIG)
 find_package(nlohmann_json REQUIRED CONFIG)
 find_package(ccd REQUIRED CONFIG)
+find_package(SUNDIALS 6.4 REQUIRED CONFIG COMPONENTS cvode nvecserial sunmatrixdense sunlinsoldense)
 
 add_library(simplan_core STATIC
   src/config/yaml_reader.cpp
@@ -49,12 +50,14 @@ add_library(simplan_core STATIC
   src/mujoco/mujoco_robot.cpp
   src/simulator/simulator.cpp
   src/simulator/recording.cpp
+  src/simulator/accuracy.cpp
 )
 target_include_directories(simplan_core PUBLIC include PRIVATE src)
 target_compile_definitions(simplan_core PRIVATE SIMPLAN_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(simplan_core
   PUBLIC Eigen3::Eigen
-  PRIVATE urdfdom::urdfdom_model tinyxml2::tinyxml2 yaml-cpp Qhull::qhull_r assimp::assimp mujoco::mujoco ccd)
+  PRIVATE urdfdom::urdfdom_model tinyxml2::tinyxml2 yaml-cpp Qhull::qhull_r assimp::assimp mujoco::mujoco ccd
+          SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense)
 
 add_executable(simplan
   src/cli/main.cpp
@@ -63,6 +66,7 @@ add_executable(simplan
   src/cli/cmd_fd.cpp
   src/cli/cmd_sim.cpp
   src/cli/cmd_bench.cpp
+  src/cli/cmd_bench_accuracy.cpp
 )
 target_include_directories(simplan PRIVATE src)
 target_link_libraries(simplan PRIVATE simplan_core CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -13,6 +13,7 @@ add_executable(simplan_tests
   oracle/urdf_for_mujoco.cpp
   mujoco_oracle_test.cpp
   mujoco_robot_test.cpp
+  accuracy_test.cpp
 )
 target_include_directories(simplan_tests PRIVATE ${CMAKE_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(simplan_tests PRIVATE

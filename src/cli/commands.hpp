@@ -52,4 +52,11 @@ struct BenchSimArgs {
 };
 int runBenchSim(const BenchSimArgs& args);
 
+struct BenchAccuracyArgs {
+  RobotArgs robot{"humanoid32", {}, false, false};
+  double duration = 0;  // simulated time of each scenario [s]; 0: 2 s knee contact, 1 s flight
+  bool json = false;
+};
+int runBenchAccuracy(const BenchAccuracyArgs& args);
+
 }  // namespace simplan::cli

@@ -60,6 +60,12 @@ int main(int argc, char** argv) {
   bsim_cmd->add_option("--tilt", bsim.tilt, "initial forward pitch of the root [rad]");
   bsim_cmd->add_flag("--json", bsim.json, "print one JSON object");
   bsim_cmd->add_flag("--vs-mujoco", bsim.vs_mujoco, "run the same scenario in MuJoCo in the same process");
+  simplan::cli::BenchAccuracyArgs bacc;
+  auto* bacc_cmd = bench_cmd->add_subcommand("accuracy", "error against the time step (reference Fig. 4)");
+  bacc_cmd->add_option("--robot", bacc.robot.robot, "robot with `stand` and `kneel` postures (default humanoid32)");
+  bacc_cmd->add_option("--duration", bacc.duration, "simulated time of each scenario [s] (default 2 s knee contact, 1 s flight)")
+      ->check(CLI::PositiveNumber);
+  bacc_cmd->add_flag("--json", bacc.json, "print one JSON object");
 
   try {
     app.parse(argc, argv);
@@ -73,6 +79,7 @@ int main(int argc, char** argv) {
     if (*fd_cmd) return simplan::cli::runFd(fd);
     if (*sim_cmd) return simplan::cli::runSim(sim);
     if (*bsim_cmd) return simplan::cli::runBenchSim(bsim);
+    if (*bacc_cmd) return simplan::cli::runBenchAccuracy(bacc);
   } catch (const simplan::Error& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 2;
