@@ -58,9 +58,10 @@ const VecX& abaAfterKinematics(const Model& model, Data& data, const VecX& v, co
     const Vec6 IAc = IA * cb;
     const double k = (u - U.dot(cb)) * Dinv;
     data.pA[body.parent] += data.pA[b] + IAc + U * k;
+    // One pass over the parent's matrix: IA_parent += IA - (U / D) U^T.
     const Vec6 UD = U * Dinv;
-    data.IA[body.parent] += IA;
-    data.IA[body.parent].noalias() -= UD * U.transpose();
+    Mat6& P = data.IA[body.parent];
+    for (int j = 0; j < 6; ++j) P.col(j) += IA.col(j) - UD * U[j];
   }
 
   if (model.floating_base) {
