@@ -356,7 +356,9 @@ TEST(ConvexHull, ColinearGivesEndPoints) {
   const ConvexHull hull = convexHull(pts);
   EXPECT_TRUE(hull.faces.empty());
   ASSERT_EQ(hull.vertices.size(), 2u);
-  const Vec3 a = Vec3(1, 1, 1), b = Vec3(1, 1, 1) + 9 * Vec3(0.1, -0.2, 0.3);
+  // The end points are the inputs with multiples 0 (i = 0) and 9 (i = 7): compare with those very
+  // doubles, since recomputing them may round differently (FMA contraction).
+  const Vec3 a = pts[0], b = pts[7];
   EXPECT_TRUE((hull.vertices[0] == a && hull.vertices[1] == b) || (hull.vertices[0] == b && hull.vertices[1] == a));
 
   const ConvexHull two = convexHull({Vec3(0, 0, 0), Vec3(1, 2, 3)});
