@@ -13,6 +13,8 @@
 // for 10,000 calls.
 #include "simplan/self_collision.hpp"
 
+#include <limits>
+
 #include <algorithm>
 #include <string>
 
@@ -87,6 +89,14 @@ bool adjacent(const Model& model, int a, int b) {
 
 std::pair<int, int> ordered(int a, int b) { return a < b ? std::pair(a, b) : std::pair(b, a); }
 
+// Largest d.x over a placed hull's vertices (d in world axes).
+double maxAlong(const geometry::ConvexHull& h, const Pose& X, const Vec3& d) {
+  const Vec3 db = X.R.transpose() * d;
+  double best = -std::numeric_limits<double>::infinity();
+  for (const Vec3& v : h.vertices) best = std::max(best, v.dot(db));
+  return best + d.dot(X.p);
+}
+
 }  // namespace
 
 bool hullsIntersect(const geometry::ConvexHull& a, const Pose& Xa, const geometry::ConvexHull& b,
@@ -141,7 +151,12 @@ int countSelfCollisions(const Model& model, const std::vector<Pose>& body_poses,
     const Pose& Xa = body_poses[a];
     const Pose& Xb = body_poses[b];
     const double reach = ba.bound.radius + bb.bound.radius;
-    if ((Xa * ba.bound.center - Xb * bb.bound.center).squaredNorm() > reach * reach) continue;
+    const Vec3 ca = Xa * ba.bound.center, cb = Xb * bb.bound.center;
+    if ((ca - cb).squaredNorm() > reach * reach) continue;
+    // Most pairs whose spheres overlap are still apart along the line between their centres; that
+    // axis proves it with two passes over the vertices, where GJK needs tens of support calls.
+    const Vec3 d = cb - ca;
+    if (maxAlong(ba.hull, Xa, d) < -maxAlong(bb.hull, Xb, -d)) continue;
     if (hullsIntersect(ba.hull, Xa, bb.hull, Xb)) ++count;
   }
   return count;
