@@ -179,13 +179,7 @@ TEST(Simulator, MomentumIsConservedInFlight) {
 class Humanoid : public ::testing::Test {
  protected:
   Humanoid() : m_(loadRobot("humanoid32")) {}
-  VecX standing() const {
-    VecX q = m_.neutral();
-    const VecX& j = m_.postures.at("stand");
-    for (int i = 0; i < m_.nj(); ++i) q[m_.nbase_q + i] = j[i];
-    q[2] = groundedRootHeight(m_, q);
-    return q;
-  }
+  VecX standing() const { return configurationOnGround(m_, m_.postures.at("stand")); }
   Model m_;
 };
 

@@ -135,4 +135,9 @@ void step(const Simulator& sim, SimData& d, const VecX& q_desired);
 // Root height at which the lowest contact vertex of posture q (root orientation as in q) touches z = 0.
 double groundedRootHeight(const Model& model, const VecX& q);
 
+// The configuration with joint values `joints` (nj) and, for a floating base, the root pitched by
+// `pitch` about y and placed above the origin so that its lowest contact vertex is `clearance` above
+// z = 0.
+VecX configurationOnGround(const Model& model, const VecX& joints, double pitch = 0, double clearance = 0);
+
 }  // namespace simplan

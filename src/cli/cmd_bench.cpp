@@ -23,14 +23,8 @@ double median(std::vector<double> x) {
 
 // Standing posture, root pitched forward by `tilt`, lowest vertex on the ground.
 VecX toppleStart(const Model& m, double tilt) {
-  VecX q = m.neutral();
-  if (auto it = m.postures.find("stand"); it != m.postures.end())
-    for (int j = 0; j < m.nj(); ++j) q[m.nbase_q + j] = it->second[j];
-  if (m.floating_base) {
-    q.segment<4>(3) = Eigen::Quaterniond(Eigen::AngleAxisd(tilt, Vec3::UnitY())).coeffs();
-    q[2] = groundedRootHeight(m, q);
-  }
-  return q;
+  const auto it = m.postures.find("stand");
+  return configurationOnGround(m, it != m.postures.end() ? it->second : VecX(VecX::Zero(m.nj())), tilt);
 }
 
 }  // namespace

@@ -105,13 +105,7 @@ int runSim(const SimArgs& args) {
   } else if (auto it = model.postures.find("stand"); it != model.postures.end()) {
     joints = it->second;
   }
-  VecX q = model.neutral();
-  for (const Joint& j : model.joints) q[j.q_index] = joints[&j - model.joints.data()];
-  if (model.floating_base) {
-    const Eigen::Quaterniond tilt(Eigen::AngleAxisd(args.tilt, Vec3::UnitY()));
-    q.segment<4>(3) = tilt.coeffs();
-    q[2] = groundedRootHeight(model, q) + args.drop;
-  }
+  const VecX q = configurationOnGround(model, joints, args.tilt, args.drop);
 
   TargetTrajectory traj;
   if (!args.trajectory.empty()) traj = TargetTrajectory::read(args.trajectory, model, joints);

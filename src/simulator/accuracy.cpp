@@ -65,8 +65,7 @@ Scenario kneeContactScenario(const Model& model, double duration, const KneeDrop
   s.name = "knee contact";
   s.model = &model;
   s.env = Environment::flatGround();
-  s.q0 = withJoints(model, stand);
-  s.q0[2] = groundedRootHeight(model, s.q0) + how.drop;
+  s.q0 = configurationOnGround(model, stand, 0.0, how.drop);
   s.v0 = VecX::Zero(model.nv);
   // Half cosine: zero target velocity at both ends, so the only impulses are the contacts'.
   const double fold = how.fold;

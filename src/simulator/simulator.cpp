@@ -378,4 +378,15 @@ double groundedRootHeight(const Model& model, const VecX& q) {
   return model.nvertex() ? -zmin : 0.0;
 }
 
+VecX configurationOnGround(const Model& model, const VecX& joints, double pitch, double clearance) {
+  if (joints.size() != model.nj()) throw Error("", 0, "posture", "needs one value per moving joint");
+  VecX q = model.neutral();
+  q.tail(model.nj()) = joints;
+  if (model.floating_base) {
+    q.segment<4>(3) = Eigen::Quaterniond(Eigen::AngleAxisd(pitch, Vec3::UnitY())).coeffs();
+    q[2] = groundedRootHeight(model, q) + clearance;
+  }
+  return q;
+}
+
 }  // namespace simplan
