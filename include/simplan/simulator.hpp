@@ -80,6 +80,8 @@ struct Sensors {
 
 class Simulator {
  public:
+  // Keeps a reference to `model`, which must outlive the Simulator; throws Error on bad options or
+  // environment.
   Simulator(const Model& model, Environment env, SimOptions options = {});
   ~Simulator();
   Simulator(const Simulator&) = delete;
