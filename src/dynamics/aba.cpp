@@ -22,28 +22,15 @@ void velocityKinematics(const Model& model, Data& data, const VecX& q, const Vec
   }
 }
 
-namespace {
-
-// Loop 1 of ABA; with q it also does the kinematics, body by body, so that each body's pose and
-// velocity are used while still in registers and cache.
-template <bool kWithKinematics>
-void abaFirstPass(const Model& model, Data& data, const VecX* q, const VecX& v, const std::vector<Vec6>* fext,
-                  const ImplicitBodyDamping* damping) {
+const VecX& abaAfterKinematics(const Model& model, Data& data, const VecX& v, const VecX& tau,
+                               const std::vector<Vec6>* fext, const double* extra_diag,
+                               const ImplicitBodyDamping* damping) {
   const int nb = model.nbody();
   Vec6 a_w = Vec6::Zero();
   a_w.tail<3>() = -model.gravity;
-  if constexpr (kWithKinematics) {
-    rootPose(model, data, *q);
-    data.vel[0] = model.floating_base ? Vec6(data.S_root * v.head<6>()) : Vec6::Zero();
-  }
   for (int b = 0; b < nb; ++b) {
     const Body& body = model.bodies[b];
-    if (b > 0) {
-      if constexpr (kWithKinematics) bodyPose(model, data, *q, b);
-      const Vec6 vj = data.S[b] * v[model.joints[body.joint].v_index];
-      if constexpr (kWithKinematics) data.vel[b] = data.vel[body.parent] + vj;
-      data.c[b] = crossMotion(data.vel[b], vj);
-    }
+    if (b > 0) data.c[b] = crossMotion(data.vel[b], data.S[b] * v[model.joints[body.joint].v_index]);
     detail::worldInertiaAndBias(body, data.oMj[b], data.vel[b], data.IA[b], data.pA[b]);
     if (fext) data.pA[b] -= (*fext)[b];
     if (damping && damping->active[b]) {
@@ -52,25 +39,7 @@ void abaFirstPass(const Model& model, Data& data, const VecX* q, const VecX& v, 
       data.pA[b].noalias() -= damping->dtC[b] * a_w;
     }
   }
-}
 
-const VecX& abaLastPasses(const Model& model, Data& data, const VecX& tau, const double* extra_diag);
-
-}  // namespace
-
-const VecX& abaAfterKinematics(const Model& model, Data& data, const VecX& v, const VecX& tau,
-                               const std::vector<Vec6>* fext, const double* extra_diag,
-                               const ImplicitBodyDamping* damping) {
-  abaFirstPass<false>(model, data, nullptr, v, fext, damping);
-  return abaLastPasses(model, data, tau, extra_diag);
-}
-
-namespace {
-
-const VecX& abaLastPasses(const Model& model, Data& data, const VecX& tau, const double* extra_diag) {
-  const int nb = model.nbody();
-  Vec6 a_w = Vec6::Zero();
-  a_w.tail<3>() = -model.gravity;
   for (int b = nb - 1; b > 0; --b) {
     const Body& body = model.bodies[b];
     const Joint& jt = model.joints[body.joint];
@@ -124,19 +93,12 @@ const VecX& abaLastPasses(const Model& model, Data& data, const VecX& tau, const
   return data.qdd;
 }
 
-}  // namespace
-
-const VecX& abaWithKinematics(const Model& model, Data& data, const VecX& q, const VecX& v, const VecX& tau,
-                              const std::vector<Vec6>* fext) {
-  abaFirstPass<true>(model, data, &q, v, fext, nullptr);
-  return abaLastPasses(model, data, tau, nullptr);
-}
-
 }  // namespace detail
 
 const VecX& aba(const Model& model, Data& data, const VecX& q, const VecX& v, const VecX& tau,
                 const std::vector<Vec6>* fext) {
-  return detail::abaWithKinematics(model, data, q, v, tau, fext);
+  detail::velocityKinematics(model, data, q, v);
+  return detail::abaAfterKinematics(model, data, v, tau, fext, nullptr);
 }
 
 }  // namespace simplan

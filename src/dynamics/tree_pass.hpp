@@ -137,8 +137,4 @@ const VecX& abaAfterKinematics(const Model& model, Data& data, const VecX& v, co
                                const std::vector<Vec6>* fext, const double* extra_diag,
                                const ImplicitBodyDamping* damping = nullptr);
 
-// aba() itself: kinematics fused into ABA's first loop.
-const VecX& abaWithKinematics(const Model& model, Data& data, const VecX& q, const VecX& v, const VecX& tau,
-                              const std::vector<Vec6>* fext);
-
 }  // namespace simplan::detail
