@@ -124,7 +124,6 @@ struct SimData {
   std::vector<Mat6> damping_dtC;  // (nbody) dt x contact damping matrix, taken implicitly (simulator.cpp)
   VecX tau;                    // (nv) scratch: explicit joint torques
   VecX extra_diag;             // (nj) scratch: implicit PD diagonal
-  std::vector<Pose> body_poses;  // (nbody) scratch: body frames for the self-collision check
   Sensors sensors;
 };
 

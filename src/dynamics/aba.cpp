@@ -12,16 +12,6 @@ namespace simplan {
 
 namespace detail {
 
-void velocityKinematics(const Model& model, Data& data, const VecX& q, const VecX& v) {
-  rootPose(model, data, q);
-  data.vel[0] = model.floating_base ? Vec6(data.S_root * v.head<6>()) : Vec6::Zero();
-  for (int b = 1; b < model.nbody(); ++b) {
-    bodyPose(model, data, q, b);
-    const Body& body = model.bodies[b];
-    data.vel[b] = data.vel[body.parent] + data.S[b] * v[model.joints[body.joint].v_index];
-  }
-}
-
 const VecX& abaAfterKinematics(const Model& model, Data& data, const VecX& v, const VecX& tau,
                                const std::vector<Vec6>* fext, const double* extra_diag,
                                const ImplicitBodyDamping* damping) {

@@ -26,28 +26,34 @@ Data::Data(const Model& model) {
   M = MatX::Zero(model.nv, model.nv);
 }
 
-namespace {
+namespace detail {
+
 void bodyFrames(const Model& model, Data& data) {
   for (int b = 0; b < model.nbody(); ++b)
     data.oMb[b] = Pose(data.oMj[b].R * model.bodies[b].jQ.transpose(), data.oMj[b].p);
 }
-}  // namespace
+
+void velocityKinematics(const Model& model, Data& data, const VecX& q, const VecX& v) {
+  rootPose(model, data, q);
+  data.vel[0] = model.floating_base ? Vec6(data.S_root * v.head<6>()) : Vec6::Zero();
+  for (int b = 1; b < model.nbody(); ++b) {
+    bodyPose(model, data, q, b);
+    const Body& body = model.bodies[b];
+    data.vel[b] = data.vel[body.parent] + data.S[b] * v[model.joints[body.joint].v_index];
+  }
+}
+
+}  // namespace detail
 
 void forwardKinematics(const Model& model, Data& data, const VecX& q) {
   detail::rootPose(model, data, q);
   for (int b = 1; b < model.nbody(); ++b) detail::bodyPose(model, data, q, b);
-  bodyFrames(model, data);
+  detail::bodyFrames(model, data);
 }
 
 void forwardKinematics(const Model& model, Data& data, const VecX& q, const VecX& v) {
-  detail::rootPose(model, data, q);
-  data.vel[0] = model.floating_base ? Vec6(data.S_root * v.head<6>()) : Vec6::Zero();
-  for (int b = 1; b < model.nbody(); ++b) {
-    detail::bodyPose(model, data, q, b);
-    const Body& body = model.bodies[b];
-    data.vel[b] = data.vel[body.parent] + data.S[b] * v[model.joints[body.joint].v_index];
-  }
-  bodyFrames(model, data);
+  detail::velocityKinematics(model, data, q, v);
+  detail::bodyFrames(model, data);
 }
 
 Pose framePose(const Model& model, const Data& data, int frame) {

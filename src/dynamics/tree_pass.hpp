@@ -122,6 +122,9 @@ inline Mat6 worldInertia(const Body& body, const Pose& X) {
 // Joint frames, axes and spatial velocities (oMj, S, vel, S_root) of (q, v); not the body frames.
 void velocityKinematics(const Model& model, Data& data, const VecX& q, const VecX& v);
 
+// The body (URDF link) frames oMb from the joint frames oMj.
+void bodyFrames(const Model& model, Data& data);
+
 // Velocity-proportional forces on the bodies taken implicitly: body b feels f = -C_b (vel_b + dt acc_b),
 // C_b a symmetric positive semi-definite world-frame 6x6 (a damper), with dt C_b given here. The
 // implicit part acts like extra inertia, so ABA carries it without any other change; the explicit

@@ -530,13 +530,11 @@ void Loader::applyOverlay() {
     const int gi = static_cast<int>(m_.contact_groups.size());
     m_.contact_groups.push_back({g.name, g.params.applyTo(m_.contact_groups[0].params)});
     std::vector<char> in_group(m_.frames.size(), 0);
-    bool any = false;
     for (const auto& pat : g.link_patterns) {
       bool hit = false;
       for (size_t f = 0; f < m_.frames.size(); ++f)
         if (globMatch(pat, m_.frames[f].name)) hit = true, in_group[f] = 1;
       if (!hit) throw Error(of, g.line, "contact.groups." + g.name + ".links", "'" + pat + "' matches no link");
-      any = any || hit;
     }
     for (int v = 0; v < m_.nvertex(); ++v)
       if (in_group[m_.vertex_frame[v]]) m_.vertex_group[v] = gi;

@@ -71,7 +71,6 @@ SimData::SimData(const Simulator& sim) : dyn(sim.model()) {
   damping_dtC.assign(m.nbody(), Mat6::Zero());
   tau = VecX::Zero(m.nv);
   extra_diag = VecX::Zero(m.nj());
-  body_poses.resize(m.nbody());
   sensors.tau = VecX::Zero(m.nv);
 }
 
@@ -93,7 +92,6 @@ namespace {
 constexpr double kFar = std::numeric_limits<double>::infinity();
 
 // Deepest penetration of point x into the environment: depth > 0 inside, with the outward normal.
-// `radius` > 0 asks only whether a sphere of that radius around x can reach a surface.
 inline double penetration(const Environment& env, const Vec3& x, Vec3& normal) {
   double best = -kFar;
   for (const Plane& p : env.planes) {
@@ -355,9 +353,8 @@ void step(const Simulator& sim, SimData& d, const VecX& q_desired) {
 
   const int every = sim.options().self_collision_every;
   if (every > 0 && d.steps % every == 0) {
-    for (int b = 0; b < m.nbody(); ++b)
-      d.body_poses[b] = Pose(dyn.oMj[b].R * m.bodies[b].jQ.transpose(), dyn.oMj[b].p);
-    s.self_collisions = countSelfCollisions(m, d.body_poses, sim.selfCollisionPairs());
+    detail::bodyFrames(m, dyn);
+    s.self_collisions = countSelfCollisions(m, dyn.oMb, sim.selfCollisionPairs());
   }
 
   // Semi-implicit Euler: the new velocity moves the configuration.
