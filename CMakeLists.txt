@@ -49,6 +49,9 @@ find_package(assimp REQUIRED CONFIG)
 find_package(mujoco REQUIRED CONFIG)
 find_package(nlohmann_json REQUIRED CONFIG)
 find_package(ccd REQUIRED CONFIG)
+# Two NLopt configs share the name; the C++ one is in nlopt_cxx (../shared/docs/dependencies.md).
+find_package(NLopt REQUIRED CONFIG HINTS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/nlopt_cxx)
+find_package(Threads REQUIRED)
 find_package(SUNDIALS 6.4 REQUIRED CONFIG COMPONENTS cvode nvecserial sunmatrixdense sunlinsoldense)
 
 add_library(simplan_core STATIC
@@ -69,12 +72,20 @@ add_library(simplan_core STATIC
   src/simulator/simulator.cpp
   src/simulator/recording.cpp
   src/simulator/accuracy.cpp
+  src/trajectory/trajectory.cpp
+  src/config/problem.cpp
+  src/objective/objective.cpp
+  src/parallel/thread_pool.cpp
+  src/planner/planner.cpp
+  solvers/search.cpp
+  solvers/paper_ea.cpp
+  solvers/cmaes.cpp
 )
-target_include_directories(simplan_core PUBLIC include PRIVATE src)
+target_include_directories(simplan_core PUBLIC include PRIVATE src ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(simplan_core PRIVATE SIMPLAN_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(simplan_core
   PUBLIC Eigen3::Eigen
-  PRIVATE urdfdom::urdfdom_model tinyxml2::tinyxml2 yaml-cpp Qhull::qhull_r assimp::assimp mujoco::mujoco ccd
+  PRIVATE urdfdom::urdfdom_model NLopt::nlopt_cxx nlohmann_json::nlohmann_json Threads::Threads tinyxml2::tinyxml2 yaml-cpp Qhull::qhull_r assimp::assimp mujoco::mujoco ccd
           SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense)
 
 add_executable(simplan
@@ -85,8 +96,12 @@ add_executable(simplan
   src/cli/cmd_sim.cpp
   src/cli/cmd_bench.cpp
   src/cli/cmd_bench_accuracy.cpp
+  src/cli/cmd_plan.cpp
+  src/cli/cmd_settle.cpp
+  src/cli/cmd_bench_search.cpp
 )
 target_include_directories(simplan PRIVATE src)
+target_compile_definitions(simplan PRIVATE SIMPLAN_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(simplan PRIVATE simplan_core CLI11::CLI11 nlohmann_json::nlohmann_json)
 set_target_properties(simplan PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 

@@ -60,3 +60,42 @@ struct BenchAccuracyArgs {
 int runBenchAccuracy(const BenchAccuracyArgs& args);
 
 }  // namespace simplan::cli
+
+namespace simplan::cli {
+
+struct PlanArgs {
+  std::string problem;
+  std::string out;
+  std::string algorithm;          // empty: the problem's
+  long long seed = -1;            // < 0: the problem's
+  int threads = 0;
+  int population = -1;            // < 0: the problem's
+  long budget_rollouts = -1;      // < 0: the problem's
+  double budget_seconds = -1;     // < 0: the problem's
+  bool resume = false;
+  bool quiet = false;
+};
+int runPlan(const PlanArgs& args);
+
+struct SettleArgs {
+  RobotArgs robot;
+  std::string posture;  // an overlay posture name or a YAML file {joint: value}
+  double seconds = 2.0;
+  double pitch = 0.0;
+  double yaw = 0.0;
+  bool json = false;
+};
+int runSettle(const SettleArgs& args);
+
+struct BenchSearchArgs {
+  std::vector<std::string> problems;    // default: the three knee problems
+  std::vector<std::string> algorithms{"paper-ea", "cmaes", "nlopt:ISRES", "nlopt:CRS2_LM"};
+  int seeds = 3;
+  double budget_seconds = 300;          // per run
+  int threads = 0;
+  std::string out;                      // folder for each run's output (default: a temporary one)
+  bool json = false;
+};
+int runBenchSearch(const BenchSearchArgs& args);
+
+}  // namespace simplan::cli

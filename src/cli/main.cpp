@@ -49,6 +49,31 @@ int main(int argc, char** argv) {
   sim_cmd->add_option("--record-every", sim.record_every, "record every N steps")->check(CLI::PositiveNumber);
   sim_cmd->add_flag("--anchor-drag", sim.anchor_drag, "drag sliding anchors instead of resetting them");
 
+  simplan::cli::PlanArgs plan;
+  auto* plan_cmd = app.add_subcommand("plan", "search a motion for a problem file (stage 1)");
+  plan_cmd->add_option("problem", plan.problem, "problem YAML (docs/problems.md)")->required();
+  plan_cmd->add_option("--out", plan.out, "output folder")->required();
+  plan_cmd->add_option("--algorithm", plan.algorithm, "paper-ea, cmaes or nlopt:NAME (default: the problem's)");
+  plan_cmd->add_option("--seed", plan.seed, "random seed (default: the problem's)")->check(CLI::NonNegativeNumber);
+  plan_cmd->add_option("--threads", plan.threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  plan_cmd->add_option("--population", plan.population, "genes per generation (default: the problem's)")
+      ->check(CLI::NonNegativeNumber);
+  auto* br = plan_cmd->add_option("--budget-rollouts", plan.budget_rollouts, "stop after N rollouts")
+      ->check(CLI::NonNegativeNumber);
+  plan_cmd->add_option("--budget-seconds", plan.budget_seconds, "stop after S seconds of wall time")
+      ->check(CLI::NonNegativeNumber)->excludes(br);
+  plan_cmd->add_flag("--resume", plan.resume, "continue the run whose checkpoint is in --out");
+  plan_cmd->add_flag("--quiet", plan.quiet, "no progress lines");
+
+  simplan::cli::SettleArgs settle;
+  auto* settle_cmd = app.add_subcommand("settle", "the resting root pose of a posture on the ground");
+  addRobotOptions(settle_cmd, settle.robot, false);
+  settle_cmd->add_option("--posture", settle.posture, "overlay posture name or YAML file {joint: value}")->required();
+  settle_cmd->add_option("--seconds", settle.seconds, "time to settle under PD hold [s]")->check(CLI::PositiveNumber);
+  settle_cmd->add_option("--pitch", settle.pitch, "initial root pitch [rad]");
+  settle_cmd->add_option("--yaw", settle.yaw, "root yaw [rad]");
+  settle_cmd->add_flag("--json", settle.json, "print one JSON object");
+
   auto* bench_cmd = app.add_subcommand("bench", "benchmarks");
   bench_cmd->require_subcommand(1);
   simplan::cli::BenchSimArgs bsim;
@@ -67,6 +92,16 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   bacc_cmd->add_flag("--json", bacc.json, "print one JSON object");
 
+  simplan::cli::BenchSearchArgs bsearch;
+  auto* bsearch_cmd = bench_cmd->add_subcommand("search", "planning runs at a fixed budget: problems x algorithms x seeds");
+  bsearch_cmd->add_option("--problem", bsearch.problems, "problem YAML (repeatable; default: the three knee problems)");
+  bsearch_cmd->add_option("--algorithm", bsearch.algorithms, "algorithms (repeatable)");
+  bsearch_cmd->add_option("--seeds", bsearch.seeds, "seeds 1..N per algorithm")->check(CLI::PositiveNumber);
+  bsearch_cmd->add_option("--budget-seconds", bsearch.budget_seconds, "wall budget per run")->check(CLI::PositiveNumber);
+  bsearch_cmd->add_option("--threads", bsearch.threads, "worker threads (default: all cores)");
+  bsearch_cmd->add_option("--out", bsearch.out, "folder for the runs' outputs");
+  bsearch_cmd->add_flag("--json", bsearch.json, "also print every run as JSON");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -78,6 +113,9 @@ int main(int argc, char** argv) {
     if (*info_cmd) return simplan::cli::runInfo(info);
     if (*fd_cmd) return simplan::cli::runFd(fd);
     if (*sim_cmd) return simplan::cli::runSim(sim);
+    if (*plan_cmd) return simplan::cli::runPlan(plan);
+    if (*settle_cmd) return simplan::cli::runSettle(settle);
+    if (*bsearch_cmd) return simplan::cli::runBenchSearch(bsearch);
     if (*bsim_cmd) return simplan::cli::runBenchSim(bsim);
     if (*bacc_cmd) return simplan::cli::runBenchAccuracy(bacc);
   } catch (const simplan::Error& e) {

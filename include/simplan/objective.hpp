@@ -1,0 +1,103 @@
+#pragma once
+// The search's objective (the reference's Eq. 3 to 6): a rollout of the simulator under a gene's
+// joint-target trajectory, scored 1/S + P. Choices where the reference is silent: docs/objective.md.
+//
+// MotionObjective is immutable and shared read-only by every thread; a rollout needs only a SimData
+// of its own (makeRolloutData()).
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "simplan/problem.hpp"
+#include "simplan/recording.hpp"
+#include "simplan/simulator.hpp"
+#include "simplan/trajectory.hpp"
+
+namespace simplan {
+
+// B(v, v-, v+) of Eq. 6 for one |value|: 0 up to the soft limit, ((v - v-) / (v+ - v-))^2 above.
+inline double barrier(double v, const Limit& l) {
+  if (v <= l.soft) return 0;
+  const double r = (v - l.soft) / (l.hard - l.soft);
+  return r * r;
+}
+
+// Genes: the inner control postures Q_1 .. Q_{M-2} over the problem's selected joints, then t_m,
+// each scaled to [0, 1] over its range. With a symmetric problem one joint of each mirror pair
+// carries the gene and the other follows with the mirror sign; joints that mirror onto themselves
+// with sign -1 (yaw and roll on the plane of symmetry) have no gene and stay on the straight path.
+struct GeneMap {
+  std::vector<int> joint;        // (genes per posture) joint carrying the gene
+  std::vector<int> mirror;       // (genes per posture) joint following it, or -1
+  std::vector<double> mirror_sign;
+  std::vector<double> lower, upper;  // (genes per posture) range of the gene joint
+  int inner_postures = 1;        // M - 2
+  double duration_min = 1, duration_max = 5;
+
+  int perPosture() const { return static_cast<int>(joint.size()); }
+  int dim() const { return inner_postures * perPosture() + 1; }
+};
+
+// Every term of one rollout (Eq. 3 and 4), for reports and tests.
+struct RolloutTerms {
+  double objective = 0;    // 1/S + P
+  double inv_score = 0;    // 1/S
+  double penalty = 0;      // P
+  double duration = 0;     // t_m
+  double torque_term = 0, velocity_term = 0;  // w_e sqrt(sum ||tau||^2 / N dt), likewise for w
+  double P_t = 0, P_r = 0, P_f = 0, P_e = 0, P_c = 0;  // unweighted
+  double root_distance = 0, root_rotation = 0;  // at the end: largest per-axis error [m], [rad]
+  double simulated_time = 0, total_time = 0;    // reached, and t_m + settle
+  bool completed = false;  // ran to the end without crossing a hard limit
+  bool feasible = false;   // completed and objective < feasible_below
+  std::string stop_reason; // empty when completed
+  long steps = 0;
+};
+
+class MotionObjective {
+ public:
+  // Keeps references to `model` and `problem`; settles the start posture once.
+  MotionObjective(const Model& model, const Problem& problem);
+  ~MotionObjective();
+
+  const Model& model() const { return model_; }
+  const Problem& problem() const { return problem_; }
+  const Simulator& simulator() const { return *sim_; }
+  const GeneMap& genes() const { return genes_; }
+  int dim() const { return genes_.dim(); }
+
+  // The settled start state every rollout begins from.
+  const VecX& startQ() const { return q0_; }
+  const VecX& startV() const { return v0_; }
+
+  // Gene (dim, each in [0, 1]; clamped) -> joint-target trajectory.
+  PostureTrajectory trajectory(const VecX& gene) const;
+  // The gene whose inner postures lie on the straight path from start to goal, with duration t_m.
+  VecX straightGene(double tm) const;
+
+  std::unique_ptr<SimData> makeRolloutData() const;
+  // Simulates the gene and scores it. `record`, when given, gets every step.
+  RolloutTerms evaluate(const VecX& gene, SimData& d, Recording* record = nullptr) const;
+  // Scores a trajectory directly (tests, replays).
+  RolloutTerms evaluate(const PostureTrajectory& traj, SimData& d, Recording* record = nullptr) const;
+
+ private:
+  const Model& model_;
+  const Problem& problem_;
+  std::unique_ptr<Simulator> sim_;
+  GeneMap genes_;
+  VecX q0_, v0_;
+  Pose start_root_;
+  std::vector<int> foot_body_;
+};
+
+// Builds the gene map of a problem (exposed for tests); throws Error (naming the problem file) when a
+// symmetric problem has asymmetric start or goal postures, or a searched joint has no finite range.
+GeneMap buildGeneMap(const Model& model, const Problem& problem);
+
+// The root pose of q (floating base).
+Pose rootPose(const VecX& q);
+// Rotation vector of R (axis * angle, angle in [0, pi]).
+Vec3 rotationVector(const Mat3& R);
+
+}  // namespace simplan

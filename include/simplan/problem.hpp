@@ -1,0 +1,94 @@
+#pragma once
+// A motion problem, as scripted in a YAML file (format and defaults: docs/problems.md): the robot,
+// its environment, where the motion starts and what it must reach, the search space, the objective's
+// weights and limits (the reference's Tables II and III by default) and the search's settings.
+// Every key is checked: an unknown key, a wrong type or a joint the robot lacks is an Error naming
+// the file, the line and the key.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "simplan/model.hpp"
+#include "simplan/simulator.hpp"
+#include "simplan/trajectory.hpp"
+
+namespace simplan {
+
+// A soft and a hard maximum of |value| (the reference's v- and v+).
+struct Limit {
+  double soft = 0, hard = 0;
+};
+
+// How a limit penalty (P_f, P_e) is taken over the motion: the reference's Eq. 4 does not say.
+enum class PenaltyAccumulation {
+  Worst,     // the largest value reached at any step (default: one bad instant is one bad instant)
+  Integral,  // the time integral over the motion divided by its length (the mean over time)
+};
+
+struct ObjectiveParams {
+  // Table II.
+  double w_t = 10, w_e = 1;
+  double W_t = 1e6, W_r = 1e6, W_f = 1e3, W_e = 1e6, W_c = 1e6;
+  // Table III.
+  Limit root_position{0.1, 1.0};              // [m] per axis, from the goal
+  Limit root_rotation{0.2, 0.5 * 3.14159265358979323846};  // [rad] per rotation-vector component
+  Limit foot_force{2000, 4000};               // [N] per component, each foot
+  Limit foot_moment{50, 100};                 // [N m] per component, each foot
+  Limit joint_torque{300, 600};               // [N m] per joint
+  Limit joint_velocity{3.14159265358979323846, 2 * 3.14159265358979323846};  // [rad/s] per joint
+  double collision_hard = 100;                // P_c+: the rollout stops once the count exceeds it
+  PenaltyAccumulation accumulation = PenaltyAccumulation::Worst;
+  double feasible_below = 1000;               // the reference's criterion on 1/S + P
+};
+
+struct SearchSpace {
+  int control_postures = 3;                     // M; the first is the start, the last the goal
+  Interpolation interpolation = Interpolation::Lagrange;
+  std::vector<std::string> joint_patterns{"*"}; // joints whose inner control postures are genes
+  bool symmetric = false;                       // genes for one side only, through the mirror map
+  double duration_min = 1, duration_max = 5;    // t_m range [s]
+  double settle_time = 1;                       // the goal posture is held this long after t_m [s]
+  // Per joint-name pattern, a narrower gene range than the joint's limits [rad or m].
+  struct Range {
+    std::string pattern;
+    double lower, upper;
+    int line;
+  };
+  std::vector<Range> ranges;
+};
+
+struct SearchSettings {
+  std::string algorithm = "paper-ea";
+  unsigned long long seed = 1;
+  int population = 0;            // 0: the algorithm's default
+  long budget_rollouts = 0;      // 0: unlimited
+  double budget_seconds = 0;     // 0: unlimited
+  int stagnation_generations = 30;  // stop when the best has not improved by `stagnation_tolerance`
+  double stagnation_tolerance = 1e-6;  // relative
+};
+
+struct Problem {
+  std::string path;        // the YAML file
+  std::string robot_path;  // URDF or overlay
+  Environment environment = Environment::flatGround();
+  SimOptions sim;
+
+  // Start: a posture placed on the ground (root pitched by start_pitch), settled under PD hold for
+  // start_settle_time seconds before the motion begins.
+  VecX start_joints;        // (nj)
+  double start_pitch = 0;
+  double start_settle_time = 0.5;
+  VecX goal_joints;         // (nj)
+  Pose goal_root;           // where the root must end up (world)
+
+  SearchSpace space;
+  ObjectiveParams objective;
+  SearchSettings search;
+};
+
+// Reads the robot-independent part; readProblem() resolves joint names against `model`.
+// robotPathOf() only finds which robot a problem names, so that the caller can load it first.
+std::string robotPathOf(const std::string& problem_path);
+Problem readProblem(const std::string& path, const Model& model);
+
+}  // namespace simplan

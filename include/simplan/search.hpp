@@ -1,0 +1,81 @@
+#pragma once
+// Stage 1: global search over genes scaled to the unit box [0, 1]^n. One interface for every
+// algorithm (Options in, Summary out, as Ceres does):
+//   paper-ea    the reference's evolutionary search: uniform random genes; each generation sorts
+//               them, gives the best 30% a Nelder-Mead-like differential step toward the best (kept
+//               when better) and replaces the other 70% by Gaussian mutants of the best 30%
+//               (solvers/paper_ea.cpp);
+//   cmaes       CMA-ES (Hansen's tutorial) with IPOP restarts (solvers/cmaes.cpp);
+//   nlopt:NAME  any NLopt algorithm, by its name with or without the prefix: nlopt:ISRES,
+//               nlopt:GN_CRS2_LM, nlopt:LN_SBPLX ... (solvers/nlopt_search.cpp). NLopt asks for one
+//               point at a time, so these evaluate one rollout at a time.
+// A batch of genes is evaluated by the caller's function (the planner runs it on its thread pool);
+// the search itself is sequential and draws every random number from one generator seeded by
+// `seed`, so the result depends on the seed and never on the number of threads.
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "simplan/spatial.hpp"
+
+namespace simplan {
+
+struct Evaluation {
+  double f = 0;           // to minimize
+  bool feasible = false;  // meets the caller's feasibility criterion
+};
+
+// Evaluates every x (each in [0, 1]^n) into out (resized by the callee to x.size()).
+using BatchFunction = std::function<void(const std::vector<VecX>& x, std::vector<Evaluation>& out)>;
+
+struct GenerationRecord {
+  int generation = 0;
+  long rollouts = 0;         // total so far
+  double best = 0;           // best objective so far
+  double generation_best = 0, generation_median = 0;
+  int generation_feasible = 0;  // feasible genes in this generation
+  double seconds = 0;        // wall time so far (over resumed runs too)
+  double rollouts_per_second = 0;  // of this generation
+};
+
+struct SearchOptions {
+  std::string algorithm = "paper-ea";
+  unsigned long long seed = 1;
+  int population = 0;        // 0: the algorithm's default (paper-ea 1024, cmaes 64, nlopt: its own)
+  long budget_rollouts = 0;  // 0: unlimited; the last generation is cut to fit
+  double budget_seconds = 0; // 0: unlimited; checked between generations
+  int stagnation_generations = 30;     // 0: never stop on stagnation
+  double stagnation_tolerance = 1e-6;  // relative improvement of the best that counts
+  // Written atomically after every generation when not empty; with `resume` an existing checkpoint
+  // is continued (its algorithm, seed and dimension must match) and the run ends where an
+  // uninterrupted one would.
+  std::string checkpoint;
+  bool resume = false;
+  std::function<void(const GenerationRecord&, const VecX& best_x)> on_generation;
+  // Returns "" when valid, else why not.
+  std::string validate() const;
+};
+
+struct SearchSummary {
+  std::string algorithm;
+  std::string stop_reason;   // "budget (rollouts)", "budget (seconds)", "stagnation", "converged", ...
+  int generations = 0;
+  long rollouts = 0;
+  double best = 0;
+  VecX best_x;
+  bool best_feasible = false;
+  // The first feasible gene: when it was found (-1 when none was).
+  long first_feasible_rollouts = -1;
+  double first_feasible_seconds = -1;
+  double wall_seconds = 0;   // over resumed runs too
+  bool resumed = false;
+  std::vector<GenerationRecord> history;
+};
+
+// Minimizes over [0, 1]^dim. Throws Error on bad options or an unusable checkpoint.
+SearchSummary minimize(int dim, const BatchFunction& f, const SearchOptions& options);
+
+// The algorithms `minimize` knows, for help texts.
+std::vector<std::string> searchAlgorithms();
+
+}  // namespace simplan

@@ -1,0 +1,50 @@
+# Standing up (the reference's Sec. II-C-2): from kneeling on both knees to standing, the reverse of
+# sit_down.yaml: the feet, which kneeling rest on their toes 0.21 m behind the root, must end flat
+# under it, so the root ends 0.21 m behind where it knelt. Format: docs/problems.md.
+robot: robots/humanoid32/humanoid32.yaml
+
+environment:
+  planes: [{normal: [0, 0, 1], offset: 0}]
+
+start:
+  posture: kneel            # the overlay's named posture
+  settle_time: 0.5
+
+goal:
+  posture: stand
+  # `simplan settle humanoid32 --posture kneel` rests the root at [0.003, 0, 0.524] with the feet
+  # 0.207 m behind it; `--posture stand` puts the root over the feet at 0.923 m.
+  root: {position: [-0.204, 0.0, 0.923], rotation: [0.0, -0.005, 0.0]}
+
+search_space:
+  control_postures: 3       # q_0 = start, q_1 searched, q_2 = goal (the reference's M = 3)
+  interpolation: lagrange
+  joints: ["*"]             # every joint's q_1 within its range of motion
+  symmetric: true           # one gene per mirror pair
+  duration: [1, 5]          # t_m range [s]
+  settle_time: 1.0          # the goal posture is held 1 s after t_m
+
+# The reference's Tables II and III (the defaults), spelled out.
+objective:
+  w_t: 10
+  w_e: 1
+  W_t: 1.0e6
+  W_r: 1.0e6
+  W_f: 1.0e3
+  W_e: 1.0e6
+  W_c: 1.0e6
+  root_position: {soft: 0.1, hard: 1.0}
+  root_rotation: {soft: 0.2, hard: 1.5708}
+  foot_force: {soft: 2000, hard: 4000}
+  foot_moment: {soft: 50, hard: 100}
+  joint_torque: {soft: 300, hard: 600}
+  joint_velocity: {soft: 3.1416, hard: 6.2832}
+  collision_hard: 100
+  accumulation: worst
+
+search:
+  algorithm: paper-ea
+  population: 1024
+  seed: 1
+  budget_seconds: 240
+  stagnation_generations: 30

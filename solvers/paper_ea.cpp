@@ -1,0 +1,117 @@
+// paper-ea: the reference's evolutionary search (its Algorithm 1, after NLopt's ISRES by Runarsson
+// and Yao, which the reference names as its model).
+//
+// Generation 0 evaluates `population` uniform random genes. Every later generation sorts them and
+//  - gives each of the best 30% but the very best the differential step of ISRES, the "Nelder-Mead
+//    like" step x_k + gamma (x_best - x_{k+1}) (gamma = 0.85), kept only when it improves x_k: the
+//    elite drifts toward the best along directions the population itself spans;
+//  - replaces the other 70% by Gaussian mutants of the elite, with a per-coordinate spread equal to
+//    the elite's own standard deviation times a factor drawn log-uniformly from [1/100, 1]: wide
+//    while the elite is scattered, narrow once it agrees, and always some steps small enough to
+//    refine the best, without a step size to tune. Parents are drawn with a bias toward the best
+//    (rank floor(mu u^2) for uniform u): in a penalty landscape most of the elite are poor.
+#include <algorithm>
+#include <numeric>
+
+#include "solvers/algorithm.hpp"
+
+namespace simplan::solvers {
+
+namespace {
+
+constexpr double kEliteFraction = 0.3;
+constexpr double kGamma = 0.85;
+constexpr double kMinSpread = 1e-6;  // keeps mutation alive when the elite has collapsed
+
+class PaperEA final : public Algorithm {
+ public:
+  PaperEA(int dim, int population) : dim_(dim), population_(std::max(population, 4)) {
+    elite_ = std::max(2, static_cast<int>(std::lround(kEliteFraction * population_)));
+  }
+
+  std::vector<VecX> ask(Random& rng) override {
+    std::vector<VecX> out;
+    if (pop_.empty()) {
+      for (int i = 0; i < population_; ++i) {
+        VecX x(dim_);
+        for (int d = 0; d < dim_; ++d) x[d] = rng.uniform();
+        out.push_back(x);
+      }
+      return out;
+    }
+    for (int k = 1; k < elite_; ++k) {
+      VecX y = pop_[k] + kGamma * (pop_[0] - pop_[k + 1]);
+      for (int d = 0; d < dim_; ++d) y[d] = reflectIntoUnit(y[d]);
+      out.push_back(y);
+    }
+    VecX mean = VecX::Zero(dim_), var = VecX::Zero(dim_);
+    for (int k = 0; k < elite_; ++k) mean += pop_[k];
+    mean /= elite_;
+    for (int k = 0; k < elite_; ++k) var += (pop_[k] - mean).cwiseAbs2();
+    const VecX spread = (var / (elite_ - 1)).cwiseSqrt().cwiseMax(kMinSpread);
+    for (int i = 0; i < population_ - elite_; ++i) {
+      const double u = rng.uniform();
+      const VecX& parent = pop_[std::min(elite_ - 1, static_cast<int>(elite_ * u * u))];
+      const double scale = std::pow(10.0, -2.0 * rng.uniform());
+      VecX y(dim_);
+      for (int d = 0; d < dim_; ++d) y[d] = reflectIntoUnit(parent[d] + scale * spread[d] * rng.normal());
+      out.push_back(y);
+    }
+    return out;
+  }
+
+  void tell(const std::vector<VecX>& x, const std::vector<double>& f, Random&) override {
+    if (pop_.empty()) {
+      pop_ = x;
+      f_ = f;
+    } else {
+      for (int k = 1; k < elite_; ++k)
+        if (f[k - 1] < f_[k]) pop_[k] = x[k - 1], f_[k] = f[k - 1];
+      for (int i = 0; i < population_ - elite_; ++i) {
+        pop_[elite_ + i] = x[elite_ - 1 + i];
+        f_[elite_ + i] = f[elite_ - 1 + i];
+      }
+    }
+    sortPopulation();
+  }
+
+  nlohmann::json save() const override {
+    nlohmann::json j;
+    j["population"] = population_;
+    j["x"] = nlohmann::json::array();
+    for (const VecX& x : pop_) j["x"].push_back(toJson(x));
+    j["f"] = f_;
+    return j;
+  }
+
+  void load(const nlohmann::json& j) override {
+    pop_.clear();
+    for (const auto& x : j.at("x")) pop_.push_back(vecFromJson(x));
+    f_ = j.at("f").get<std::vector<double>>();
+  }
+
+ private:
+  // Best first; ties keep their order, so the ranking is a function of the values alone.
+  void sortPopulation() {
+    std::vector<int> order(pop_.size());
+    std::iota(order.begin(), order.end(), 0);
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return f_[a] < f_[b]; });
+    std::vector<VecX> pop(pop_.size());
+    std::vector<double> f(pop_.size());
+    for (size_t i = 0; i < order.size(); ++i) pop[i] = pop_[order[i]], f[i] = f_[order[i]];
+    pop_.swap(pop);
+    f_.swap(f);
+  }
+
+  int dim_, population_, elite_;
+  std::vector<VecX> pop_;
+  std::vector<double> f_;
+};
+
+}  // namespace
+
+std::unique_ptr<Algorithm> makePaperEA(int dim, int population) {
+  return std::make_unique<PaperEA>(dim, population > 0 ? population : 1024);
+}
+
+}  // namespace simplan::solvers

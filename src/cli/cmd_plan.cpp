@@ -1,0 +1,44 @@
+// simplan plan: stage-1 search of a problem file; writes the run folder (docs/formats.md).
+#include <filesystem>
+#include <iostream>
+
+#include "cli/commands.hpp"
+#include "simplan/error.hpp"
+#include "simplan/planner.hpp"
+#include "simplan/problem.hpp"
+
+namespace simplan::cli {
+
+int runPlan(const PlanArgs& args) {
+  const Model model = loadRobot(robotPathOf(args.problem), {});
+  const Problem problem = readProblem(args.problem, model);
+  const MotionObjective objective(model, problem);
+
+  PlanOptions o;
+  o.search = searchOptionsOf(problem);
+  if (!args.algorithm.empty()) o.search.algorithm = args.algorithm;
+  if (args.seed >= 0) o.search.seed = static_cast<unsigned long long>(args.seed);
+  if (args.population >= 0) o.search.population = args.population;
+  if (args.budget_rollouts >= 0) o.search.budget_rollouts = args.budget_rollouts;
+  if (args.budget_seconds >= 0) o.search.budget_seconds = args.budget_seconds;
+  o.search.resume = args.resume;
+  o.threads = args.threads;
+  o.out_dir = args.out;
+  o.progress = !args.quiet;
+  if (args.resume && !std::filesystem::exists(std::filesystem::path(args.out) / "checkpoint.json"))
+    throw Error(args.out, 0, "--resume", "no checkpoint.json in this folder to resume from");
+
+  std::cerr << "plan: " << problem.path << " on " << model.name << ", " << objective.dim() << " genes, algorithm "
+            << o.search.algorithm << ", seed " << o.search.seed << "\n";
+  const PlanResult r = plan(objective, o);
+  std::cout << "best objective " << r.best.objective << " (" << (r.best.feasible ? "feasible" : "infeasible")
+            << "), t_m " << r.best.duration << " s, " << r.search.rollouts << " rollouts in " << r.search.wall_seconds
+            << " s on " << r.threads << " threads, stopped by " << r.search.stop_reason << "\n";
+  if (r.search.first_feasible_rollouts >= 0)
+    std::cout << "first feasible motion after " << r.search.first_feasible_rollouts << " rollouts, "
+              << r.search.first_feasible_seconds << " s\n";
+  std::cout << "wrote " << args.out << "/result.json, history.csv, best_trajectory.csv\n";
+  return 0;
+}
+
+}  // namespace simplan::cli

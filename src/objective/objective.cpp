@@ -1,0 +1,250 @@
+#include "simplan/objective.hpp"
+
+#include <fnmatch.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "simplan/error.hpp"
+
+namespace simplan {
+
+Pose rootPose(const VecX& q) {
+  const Eigen::Quaterniond quat(q[6], q[3], q[4], q[5]);
+  return Pose(quat.normalized().toRotationMatrix(), q.head<3>());
+}
+
+Vec3 rotationVector(const Mat3& R) {
+  const Eigen::AngleAxisd aa(R);
+  return aa.angle() * aa.axis();
+}
+
+GeneMap buildGeneMap(const Model& m, const Problem& p) {
+  const SearchSpace& sp = p.space;
+  GeneMap g;
+  g.inner_postures = sp.control_postures - 2;
+  g.duration_min = sp.duration_min;
+  g.duration_max = sp.duration_max;
+  auto selected = [&](const std::string& name) {
+    for (const auto& pat : sp.joint_patterns)
+      if (fnmatch(pat.c_str(), name.c_str(), 0) == 0) return true;
+    return false;
+  };
+  auto range = [&](int j) {
+    double lo = m.joints[j].lower, hi = m.joints[j].upper;
+    for (const auto& r : sp.ranges)
+      if (fnmatch(r.pattern.c_str(), m.joints[j].name.c_str(), 0) == 0) {
+        lo = std::max(m.joints[j].lower, r.lower);
+        hi = std::min(m.joints[j].upper, r.upper);
+      }
+    return std::pair(lo, hi);
+  };
+  if (sp.symmetric) {
+    bool any_mirror = false;
+    for (const Joint& j : m.joints) any_mirror = any_mirror || j.mirror >= 0;
+    if (!any_mirror) throw Error(p.path, 0, "search_space.symmetric", "the robot's overlay has no mirror map");
+    for (int j = 0; j < m.nj(); ++j) {
+      const Joint& jt = m.joints[j];
+      for (const auto& [what, q] : {std::pair("start", &p.start_joints), std::pair("goal", &p.goal_joints)})
+        if (std::abs((*q)[jt.mirror] - jt.mirror_sign * (*q)[j]) > 1e-9)
+          throw Error(p.path, 0, "search_space.symmetric",
+                      std::string("the ") + what + " posture is not symmetric at joint '" + jt.name + "'");
+    }
+  }
+  std::vector<char> done(m.nj(), 0);
+  for (int j = 0; j < m.nj(); ++j) {
+    const Joint& jt = m.joints[j];
+    if (done[j] || jt.mimic_of >= 0) continue;
+    const int k = sp.symmetric ? jt.mirror : -1;
+    if (!selected(jt.name) && !(k >= 0 && selected(m.joints[k].name))) continue;
+    done[j] = 1;
+    auto [lo, hi] = range(j);
+    if (k == j) {
+      if (jt.mirror_sign < 0) continue;  // on the plane of symmetry, must stay 0
+    } else if (k >= 0) {
+      done[k] = 1;
+      // q_k = s q_j must stay in k's range too.
+      auto [klo, khi] = range(k);
+      const double a = jt.mirror_sign * klo, b = jt.mirror_sign * khi;
+      lo = std::max(lo, std::min(a, b));
+      hi = std::min(hi, std::max(a, b));
+    }
+    if (!std::isfinite(lo) || !std::isfinite(hi))
+      throw Error(p.path, 0, "search_space.ranges",
+                  "joint '" + jt.name + "' has no finite range: give it one under search_space.ranges");
+    if (!(hi > lo))
+      throw Error(p.path, 0, "search_space", "joint '" + jt.name + "' and its mirror have no common range");
+    g.joint.push_back(j);
+    g.mirror.push_back(k == j ? -1 : k);
+    g.mirror_sign.push_back(k >= 0 ? jt.mirror_sign : 1);
+    g.lower.push_back(lo);
+    g.upper.push_back(hi);
+  }
+  if (g.joint.empty() && g.inner_postures > 0)
+    throw Error(p.path, 0, "search_space.joints", "no joint to search");
+  return g;
+}
+
+MotionObjective::MotionObjective(const Model& model, const Problem& problem)
+    : model_(model), problem_(problem) {
+  if (!model.floating_base) throw Error(problem.path, 0, "robot", "the planner needs a floating-base robot");
+  sim_ = std::make_unique<Simulator>(model, problem.environment, problem.sim);
+  genes_ = buildGeneMap(model, problem);
+  SimData d(*sim_);
+  reset(*sim_, d, configurationOnGround(model, problem.start_joints, problem.start_pitch, 0), VecX::Zero(model.nv));
+  const long n = std::lround(problem.start_settle_time / problem.sim.dt);
+  for (long k = 0; k < n; ++k) step(*sim_, d, problem.start_joints);
+  q0_ = d.q;
+  v0_ = d.v;
+  start_root_ = rootPose(q0_);
+}
+
+MotionObjective::~MotionObjective() = default;
+
+std::unique_ptr<SimData> MotionObjective::makeRolloutData() const { return std::make_unique<SimData>(*sim_); }
+
+PostureTrajectory MotionObjective::trajectory(const VecX& gene) const {
+  if (gene.size() != dim()) throw Error("", 0, "gene", "has " + std::to_string(gene.size()) + " values, expected " + std::to_string(dim()));
+  const int M = problem_.space.control_postures;
+  MatX control(M, model_.nj());
+  for (int i = 0; i < M; ++i) {
+    const double s = double(i) / (M - 1);
+    control.row(i) = ((1 - s) * problem_.start_joints + s * problem_.goal_joints).transpose();
+  }
+  const int n = genes_.perPosture();
+  for (int i = 0; i < genes_.inner_postures; ++i)
+    for (int k = 0; k < n; ++k) {
+      const double x = std::clamp(gene[i * n + k], 0.0, 1.0);
+      const double value = genes_.lower[k] + x * (genes_.upper[k] - genes_.lower[k]);
+      control(i + 1, genes_.joint[k]) = value;
+      if (genes_.mirror[k] >= 0) control(i + 1, genes_.mirror[k]) = genes_.mirror_sign[k] * value;
+    }
+  const double x = std::clamp(gene[dim() - 1], 0.0, 1.0);
+  const double tm = genes_.duration_min + x * (genes_.duration_max - genes_.duration_min);
+  return PostureTrajectory(problem_.space.interpolation, std::move(control), tm);
+}
+
+VecX MotionObjective::straightGene(double tm) const {
+  VecX g(dim());
+  const int n = genes_.perPosture();
+  for (int i = 0; i < genes_.inner_postures; ++i) {
+    const double s = double(i + 1) / (genes_.inner_postures + 1);
+    for (int k = 0; k < n; ++k) {
+      const int j = genes_.joint[k];
+      const double v = (1 - s) * problem_.start_joints[j] + s * problem_.goal_joints[j];
+      g[i * n + k] = std::clamp((v - genes_.lower[k]) / (genes_.upper[k] - genes_.lower[k]), 0.0, 1.0);
+    }
+  }
+  const double span = genes_.duration_max - genes_.duration_min;
+  g[dim() - 1] = span > 0 ? std::clamp((tm - genes_.duration_min) / span, 0.0, 1.0) : 0.0;
+  return g;
+}
+
+RolloutTerms MotionObjective::evaluate(const VecX& gene, SimData& d, Recording* record) const {
+  return evaluate(trajectory(gene), d, record);
+}
+
+namespace {
+
+double barrierSum(const auto& abs_values, const Limit& l) {
+  double s = 0;
+  for (Eigen::Index i = 0; i < abs_values.size(); ++i) s += barrier(abs_values[i], l);
+  return s;
+}
+
+}  // namespace
+
+RolloutTerms MotionObjective::evaluate(const PostureTrajectory& traj, SimData& d, Recording* record) const {
+  const Simulator& sim = *sim_;
+  const Model& m = model_;
+  const ObjectiveParams& op = problem_.objective;
+  const double dt = sim.options().dt;
+  const int nj = m.nj();
+  RolloutTerms r;
+  r.duration = traj.duration();
+  r.total_time = traj.duration() + problem_.space.settle_time;
+  const long n = std::max(1L, std::lround(r.total_time / dt));
+
+  reset(sim, d, q0_, v0_);
+  VecX qd(nj), q_before, v_before;
+  const Eigen::Quaterniond start_rot(start_root_.R), goal_rot(problem_.goal_root.R);
+  double sum_tau2 = 0, sum_w2 = 0, pe = 0, pf = 0, pc = 0;
+  const bool worst = op.accumulation == PenaltyAccumulation::Worst;
+  long k = 0;
+  for (; k < n; ++k) {
+    const double t = k * dt;
+    traj.at(t, qd);
+    if (record) q_before = d.q, v_before = d.v;
+    step(sim, d, qd);
+    if (record) record->add(t, qd, q_before, v_before, d.sensors);
+    const Sensors& s = d.sensors;
+
+    const auto tau = s.tau.tail(nj).array().abs();
+    const auto w = d.v.tail(nj).array().abs();
+    sum_tau2 += s.tau.tail(nj).squaredNorm() / nj * dt;
+    sum_w2 += d.v.tail(nj).squaredNorm() / nj * dt;
+    if (!std::isfinite(sum_tau2 + sum_w2) || !d.q.allFinite()) {
+      r.stop_reason = "the simulation diverged";
+      break;
+    }
+    const double e = barrierSum(tau, op.joint_torque) + barrierSum(w, op.joint_velocity);
+    double f = 0;
+    bool foot_hard = false;
+    for (const Vec6& wr : s.foot_wrench) {
+      const auto force = wr.head<3>().array().abs(), moment = wr.tail<3>().array().abs();
+      f += barrierSum(force, op.foot_force) + barrierSum(moment, op.foot_moment);
+      foot_hard = foot_hard || (force > op.foot_force.hard).any() || (moment > op.foot_moment.hard).any();
+    }
+    pe = worst ? std::max(pe, e) : pe + e * dt;
+    pf = worst ? std::max(pf, f) : pf + f * dt;
+    pc += s.env_collisions + s.self_collisions;
+
+    if ((tau > op.joint_torque.hard).any()) r.stop_reason = "joint torque above its hard limit";
+    else if ((w > op.joint_velocity.hard).any()) r.stop_reason = "joint velocity above its hard limit";
+    else if (foot_hard) r.stop_reason = "foot wrench above its hard limit";
+    else if (pc > op.collision_hard) r.stop_reason = "collision count above its hard limit";
+    else {
+      // The root must stay within the hard limits of the path that goes straight from the start pose
+      // to the goal pose on the motion's time warp: Eq. 5 compares it with the goal, which would
+      // stop any motion that starts farther than p+ from its goal.
+      const Pose root = rootPose(d.q);
+      const double sw = timeWarp(t + dt, traj.duration());
+      const Vec3 p_ref = (1 - sw) * start_root_.p + sw * problem_.goal_root.p;
+      const Mat3 R_ref = start_rot.slerp(sw, goal_rot).toRotationMatrix();
+      if (((root.p - p_ref).array().abs() > op.root_position.hard).any())
+        r.stop_reason = "root position beyond its hard limit";
+      else if ((rotationVector(R_ref.transpose() * root.R).array().abs() > op.root_rotation.hard).any())
+        r.stop_reason = "root rotation beyond its hard limit";
+    }
+    if (!r.stop_reason.empty()) break;
+  }
+  r.steps = std::min(k + 1, n);
+  r.completed = r.stop_reason.empty();
+  r.simulated_time = r.completed ? r.total_time : r.steps * dt;
+  if (!worst) {
+    pe /= r.total_time;
+    pf /= r.total_time;
+  }
+
+  const Pose root = rootPose(d.q);
+  const Vec3 dp = (root.p - problem_.goal_root.p).cwiseAbs();
+  const Vec3 dr = rotationVector(problem_.goal_root.R.transpose() * root.R).cwiseAbs();
+  r.root_distance = dp.maxCoeff();
+  r.root_rotation = dr.maxCoeff();
+
+  r.torque_term = op.w_e * std::sqrt(sum_tau2);
+  r.velocity_term = op.w_e * std::sqrt(sum_w2);
+  r.inv_score = op.w_t * r.duration + r.torque_term + r.velocity_term;
+  r.P_t = r.total_time - r.simulated_time;
+  r.P_r = barrierSum(dp, op.root_position) + barrierSum(dr, op.root_rotation);
+  r.P_f = pf;
+  r.P_e = pe;
+  r.P_c = pc;
+  r.penalty = op.W_t * r.P_t + op.W_r * r.P_r + op.W_f * r.P_f + op.W_e * r.P_e + op.W_c * r.P_c;
+  r.objective = r.inv_score + r.penalty;
+  if (!std::isfinite(r.objective)) r.objective = 1e300;
+  r.feasible = r.completed && r.objective < op.feasible_below;
+  return r;
+}
+
+}  // namespace simplan

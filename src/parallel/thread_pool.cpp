@@ -1,0 +1,77 @@
+#include "simplan/thread_pool.hpp"
+
+namespace simplan {
+
+ThreadPool::ThreadPool(int threads) {
+  size_ = threads > 0 ? threads : std::max(1u, std::thread::hardware_concurrency());
+  for (int w = 1; w < size_; ++w) threads_.emplace_back([this, w] { workerLoop(w); });
+}
+
+ThreadPool::~ThreadPool() {
+  {
+    std::lock_guard lock(mutex_);
+    stop_ = true;
+  }
+  wake_.notify_all();
+  for (auto& t : threads_) t.join();
+}
+
+void ThreadPool::runItems(int worker) {
+  for (;;) {
+    int i;
+    {
+      std::lock_guard lock(mutex_);
+      if (next_ >= count_ || error_) return;
+      i = next_++;
+    }
+    try {
+      (*fn_)(i, worker);
+    } catch (...) {
+      std::lock_guard lock(mutex_);
+      if (!error_) error_ = std::current_exception();
+    }
+  }
+}
+
+void ThreadPool::workerLoop(int worker) {
+  long seen = 0;
+  for (;;) {
+    {
+      std::unique_lock lock(mutex_);
+      wake_.wait(lock, [&] { return stop_ || generation_ != seen; });
+      if (stop_) return;
+      seen = generation_;
+      ++active_;
+    }
+    runItems(worker);
+    {
+      std::lock_guard lock(mutex_);
+      --active_;
+    }
+    done_.notify_all();
+  }
+}
+
+void ThreadPool::parallelFor(int count, const std::function<void(int, int)>& fn) {
+  {
+    std::lock_guard lock(mutex_);
+    fn_ = &fn;
+    count_ = count;
+    next_ = 0;
+    error_ = nullptr;
+    ++generation_;
+  }
+  wake_.notify_all();
+  runItems(0);
+  std::exception_ptr error;
+  {
+    std::unique_lock lock(mutex_);
+    // Every item has been taken; wait for the workers still running theirs.
+    done_.wait(lock, [&] { return active_ == 0; });
+    fn_ = nullptr;
+    error = error_;
+  }
+  if (error) std::rethrow_exception(error);
+}
+
+}  // namespace simplan
