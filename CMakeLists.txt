@@ -99,6 +99,7 @@ add_executable(simplan
   src/cli/cmd_plan.cpp
   src/cli/cmd_settle.cpp
   src/cli/cmd_bench_search.cpp
+  src/cli/cmd_bench_rollouts.cpp
 )
 target_include_directories(simplan PRIVATE src)
 target_compile_definitions(simplan PRIVATE SIMPLAN_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")

@@ -44,6 +44,9 @@ class Random {
 
 nlohmann::json toJson(const VecX& v);
 VecX vecFromJson(const nlohmann::json& j);
+// JSON has no infinity: +inf (an unset best) is stored as null.
+nlohmann::json jsonNumber(double x);
+double numberFromJson(const nlohmann::json& j);
 // Folds x back into [0, 1] by reflection at the faces (a step past a bound lands inside).
 double reflectIntoUnit(double x);
 

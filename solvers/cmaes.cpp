@@ -70,7 +70,7 @@ class Cmaes final : public Algorithm {
 
     // Stall tests of the current run (the tutorial's TolX, TolFun, NoEffectAxis family, simplified).
     const double gen_best = f[order[0]], gen_worst = f[order[lambda - 1]];
-    if (gen_best < run_best_ - 1e-12 * std::abs(run_best_)) run_best_ = gen_best, stall_ = 0;
+    if (!std::isfinite(run_best_) || gen_best < run_best_ - 1e-12 * std::abs(run_best_)) run_best_ = gen_best, stall_ = 0;
     else ++stall_;
     const int stall_limit = 10 + static_cast<int>(std::ceil(30.0 * n / lambda));
     const double cond = D_.maxCoeff() / D_.minCoeff();
@@ -92,7 +92,7 @@ class Cmaes final : public Algorithm {
     j["pc"] = toJson(pc_);
     j["ps"] = toJson(ps_);
     j["C"] = toJson(Eigen::Map<const VecX>(C_.data(), C_.size()));
-    j["run_best"] = run_best_;
+    j["run_best"] = jsonNumber(run_best_);
     j["stall"] = stall_;
     j["restarts"] = restarts_;
     return j;
@@ -107,7 +107,7 @@ class Cmaes final : public Algorithm {
     ps_ = vecFromJson(j.at("ps"));
     const VecX c = vecFromJson(j.at("C"));
     C_ = Eigen::Map<const MatX>(c.data(), n_, n_);
-    run_best_ = j.at("run_best").get<double>();
+    run_best_ = numberFromJson(j.at("run_best"));
     stall_ = j.at("stall").get<int>();
     restarts_ = j.at("restarts").get<int>();
     decompose();

@@ -5,11 +5,15 @@
 //  - gives each of the best 30% but the very best the differential step of ISRES, the "Nelder-Mead
 //    like" step x_k + gamma (x_best - x_{k+1}) (gamma = 0.85), kept only when it improves x_k: the
 //    elite drifts toward the best along directions the population itself spans;
-//  - replaces the other 70% by Gaussian mutants of the elite, with a per-coordinate spread equal to
-//    the elite's own standard deviation times a factor drawn log-uniformly from [1/100, 1]: wide
-//    while the elite is scattered, narrow once it agrees, and always some steps small enough to
-//    refine the best, without a step size to tune. Parents are drawn with a bias toward the best
-//    (rank floor(mu u^2) for uniform u): in a penalty landscape most of the elite are poor.
+//  - replaces the other 70% by Gaussian mutants of the elite, each moving its parent by sigma N(0, 1)
+//    with per-coordinate step sizes sigma that it then carries. Half of the mutants take sigma from
+//    the parent, mutated log-normally as in ISRES (Schwefel's self-adaptation, learning rates
+//    tau' = 1/sqrt(2n), tau = 1/sqrt(2 sqrt n); 1/sqrt(n) of the box at the start): step sizes
+//    that produce survivors survive with them, which keeps the search from collapsing onto a point
+//    that is not a minimum. The other half take the elite's own spread per coordinate times a
+//    factor drawn log-uniformly from [1/100, 1]: there are always steps small enough to refine the
+//    best, which a feasible region a few percent wide needs. Parents are drawn with a bias toward
+//    the best (rank floor(mu u^2) for uniform u): in a penalty landscape most of the elite are poor.
 #include <algorithm>
 #include <numeric>
 
@@ -21,7 +25,7 @@ namespace {
 
 constexpr double kEliteFraction = 0.3;
 constexpr double kGamma = 0.85;
-constexpr double kMinSpread = 1e-6;  // keeps mutation alive when the elite has collapsed
+constexpr double kMinSigma = 1e-9, kMaxSigma = 1.0;
 
 class PaperEA final : public Algorithm {
  public:
@@ -44,17 +48,29 @@ class PaperEA final : public Algorithm {
       for (int d = 0; d < dim_; ++d) y[d] = reflectIntoUnit(y[d]);
       out.push_back(y);
     }
+    const double tau_global = 1 / std::sqrt(2.0 * dim_), tau_local = 1 / std::sqrt(2 * std::sqrt(double(dim_)));
     VecX mean = VecX::Zero(dim_), var = VecX::Zero(dim_);
     for (int k = 0; k < elite_; ++k) mean += pop_[k];
     mean /= elite_;
     for (int k = 0; k < elite_; ++k) var += (pop_[k] - mean).cwiseAbs2();
-    const VecX spread = (var / (elite_ - 1)).cwiseSqrt().cwiseMax(kMinSpread);
+    const VecX spread = (var / (elite_ - 1)).cwiseSqrt();
+    asked_sigma_.clear();
+    for (int k = 1; k < elite_; ++k) asked_sigma_.push_back(sigma_[k]);
     for (int i = 0; i < population_ - elite_; ++i) {
       const double u = rng.uniform();
-      const VecX& parent = pop_[std::min(elite_ - 1, static_cast<int>(elite_ * u * u))];
-      const double scale = std::pow(10.0, -2.0 * rng.uniform());
-      VecX y(dim_);
-      for (int d = 0; d < dim_; ++d) y[d] = reflectIntoUnit(parent[d] + scale * spread[d] * rng.normal());
+      const int parent = std::min(elite_ - 1, static_cast<int>(elite_ * u * u));
+      VecX sigma(dim_), y(dim_);
+      if (i % 2 == 0) {
+        const double global = tau_global * rng.normal();
+        for (int d = 0; d < dim_; ++d) sigma[d] = sigma_[parent][d] * std::exp(global + tau_local * rng.normal());
+      } else {
+        sigma = spread * std::pow(10.0, -2.0 * rng.uniform());
+      }
+      for (int d = 0; d < dim_; ++d) {
+        sigma[d] = std::clamp(sigma[d], kMinSigma, kMaxSigma);
+        y[d] = reflectIntoUnit(pop_[parent][d] + sigma[d] * rng.normal());
+      }
+      asked_sigma_.push_back(sigma);
       out.push_back(y);
     }
     return out;
@@ -64,12 +80,14 @@ class PaperEA final : public Algorithm {
     if (pop_.empty()) {
       pop_ = x;
       f_ = f;
+      sigma_.assign(x.size(), VecX::Constant(dim_, 1 / std::sqrt(double(dim_))));
     } else {
       for (int k = 1; k < elite_; ++k)
         if (f[k - 1] < f_[k]) pop_[k] = x[k - 1], f_[k] = f[k - 1];
       for (int i = 0; i < population_ - elite_; ++i) {
         pop_[elite_ + i] = x[elite_ - 1 + i];
         f_[elite_ + i] = f[elite_ - 1 + i];
+        sigma_[elite_ + i] = asked_sigma_[elite_ - 1 + i];
       }
     }
     sortPopulation();
@@ -81,6 +99,8 @@ class PaperEA final : public Algorithm {
     j["x"] = nlohmann::json::array();
     for (const VecX& x : pop_) j["x"].push_back(toJson(x));
     j["f"] = f_;
+    j["sigma"] = nlohmann::json::array();
+    for (const VecX& x : sigma_) j["sigma"].push_back(toJson(x));
     return j;
   }
 
@@ -88,6 +108,8 @@ class PaperEA final : public Algorithm {
     pop_.clear();
     for (const auto& x : j.at("x")) pop_.push_back(vecFromJson(x));
     f_ = j.at("f").get<std::vector<double>>();
+    sigma_.clear();
+    for (const auto& x : j.at("sigma")) sigma_.push_back(vecFromJson(x));
   }
 
  private:
@@ -96,16 +118,18 @@ class PaperEA final : public Algorithm {
     std::vector<int> order(pop_.size());
     std::iota(order.begin(), order.end(), 0);
     std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return f_[a] < f_[b]; });
-    std::vector<VecX> pop(pop_.size());
+    std::vector<VecX> pop(pop_.size()), sigma(pop_.size());
     std::vector<double> f(pop_.size());
-    for (size_t i = 0; i < order.size(); ++i) pop[i] = pop_[order[i]], f[i] = f_[order[i]];
+    for (size_t i = 0; i < order.size(); ++i) pop[i] = pop_[order[i]], f[i] = f_[order[i]], sigma[i] = sigma_[order[i]];
     pop_.swap(pop);
     f_.swap(f);
+    sigma_.swap(sigma);
   }
 
   int dim_, population_, elite_;
-  std::vector<VecX> pop_;
+  std::vector<VecX> pop_, sigma_;  // sorted best first, with each gene's step sizes
   std::vector<double> f_;
+  std::vector<VecX> asked_sigma_;  // step sizes of the points last asked
 };
 
 }  // namespace

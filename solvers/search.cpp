@@ -26,6 +26,11 @@ VecX vecFromJson(const nlohmann::json& j) {
   return Eigen::Map<const VecX>(v.data(), static_cast<Eigen::Index>(v.size()));
 }
 
+nlohmann::json jsonNumber(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
+double numberFromJson(const nlohmann::json& j) {
+  return j.is_null() ? std::numeric_limits<double>::infinity() : j.get<double>();
+}
+
 double reflectIntoUnit(double x) {
   if (!std::isfinite(x)) return 0.5;
   x = std::fmod(std::abs(x), 2.0);
@@ -146,7 +151,8 @@ struct Driver {
     rec.seconds = elapsed();
     rec.rollouts_per_second = eval_seconds > 0 ? values.size() / eval_seconds : 0;
     s.history.push_back(rec);
-    if (s.best < stall_best - opt.stagnation_tolerance * std::abs(stall_best)) stall_best = s.best, stall = 0;
+    if (!std::isfinite(stall_best) || s.best < stall_best - opt.stagnation_tolerance * std::abs(stall_best))
+      stall_best = s.best, stall = 0;
     else ++stall;
     s.wall_seconds = elapsed();
   }
@@ -161,13 +167,13 @@ struct Driver {
     j["generations"] = s.generations;
     j["rollouts"] = s.rollouts;
     j["seconds"] = elapsed();
-    j["best"] = s.best;
+    j["best"] = solvers::jsonNumber(s.best);
     j["best_x"] = solvers::toJson(s.best_x);
     j["best_feasible"] = s.best_feasible;
     j["first_feasible_rollouts"] = s.first_feasible_rollouts;
     j["first_feasible_seconds"] = s.first_feasible_seconds;
     j["stall"] = stall;
-    j["stall_best"] = stall_best;
+    j["stall_best"] = solvers::jsonNumber(stall_best);
     j["history"] = json::array();
     for (const auto& r : s.history) j["history"].push_back(recordToJson(r));
     return j;
@@ -185,13 +191,13 @@ struct Driver {
     s.generations = j.at("generations").get<int>();
     s.rollouts = j.at("rollouts").get<long>();
     seconds_before = j.at("seconds").get<double>();
-    s.best = j.at("best").get<double>();
+    s.best = solvers::numberFromJson(j.at("best"));
     s.best_x = solvers::vecFromJson(j.at("best_x"));
     s.best_feasible = j.at("best_feasible").get<bool>();
     s.first_feasible_rollouts = j.at("first_feasible_rollouts").get<long>();
     s.first_feasible_seconds = j.at("first_feasible_seconds").get<double>();
     stall = j.at("stall").get<int>();
-    stall_best = j.at("stall_best").get<double>();
+    stall_best = solvers::numberFromJson(j.at("stall_best"));
     for (const auto& r : j.at("history")) s.history.push_back(recordFromJson(r));
     s.resumed = true;
   }

@@ -14,6 +14,9 @@ add_executable(simplan_tests
   mujoco_oracle_test.cpp
   mujoco_robot_test.cpp
   accuracy_test.cpp
+  trajectory_test.cpp
+  objective_test.cpp
+  search_test.cpp
 )
 target_include_directories(simplan_tests PRIVATE ${CMAKE_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(simplan_tests PRIVATE

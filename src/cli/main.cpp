@@ -102,6 +102,14 @@ int main(int argc, char** argv) {
   bsearch_cmd->add_option("--out", bsearch.out, "folder for the runs' outputs");
   bsearch_cmd->add_flag("--json", bsearch.json, "also print every run as JSON");
 
+  simplan::cli::BenchRolloutsArgs brol;
+  auto* brol_cmd = bench_cmd->add_subcommand("rollouts", "rollouts/s of a problem on 1 and on N threads");
+  brol_cmd->add_option("problem", brol.problem, "problem YAML")->required();
+  brol_cmd->add_option("--genes", brol.genes, "random genes per measurement")->check(CLI::PositiveNumber);
+  brol_cmd->add_option("--repeats", brol.repeats, "measurements per thread count (median)")->check(CLI::PositiveNumber);
+  brol_cmd->add_option("--threads", brol.threads, "threads to compare with 1 (default: all cores)");
+  brol_cmd->add_flag("--json", brol.json, "print one JSON object");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -115,6 +123,7 @@ int main(int argc, char** argv) {
     if (*sim_cmd) return simplan::cli::runSim(sim);
     if (*plan_cmd) return simplan::cli::runPlan(plan);
     if (*settle_cmd) return simplan::cli::runSettle(settle);
+    if (*brol_cmd) return simplan::cli::runBenchRollouts(brol);
     if (*bsearch_cmd) return simplan::cli::runBenchSearch(bsearch);
     if (*bsim_cmd) return simplan::cli::runBenchSim(bsim);
     if (*bacc_cmd) return simplan::cli::runBenchAccuracy(bacc);

@@ -166,7 +166,7 @@ RolloutTerms MotionObjective::evaluate(const PostureTrajectory& traj, SimData& d
   const long n = std::max(1L, std::lround(r.total_time / dt));
 
   reset(sim, d, q0_, v0_);
-  VecX qd(nj), q_before, v_before;
+  VecX qd(nj), q_before, v_before(m.nv);
   const Eigen::Quaterniond start_rot(start_root_.R), goal_rot(problem_.goal_root.R);
   double sum_tau2 = 0, sum_w2 = 0, pe = 0, pf = 0, pc = 0;
   const bool worst = op.accumulation == PenaltyAccumulation::Worst;
@@ -174,15 +174,18 @@ RolloutTerms MotionObjective::evaluate(const PostureTrajectory& traj, SimData& d
   for (; k < n; ++k) {
     const double t = k * dt;
     traj.at(t, qd);
-    if (record) q_before = d.q, v_before = d.v;
+    // Torques, velocities and wrenches are taken at the start of the step, as the sensors report
+    // them (and the trajectory CSV records them).
+    v_before = d.v;
+    if (record) q_before = d.q;
     step(sim, d, qd);
     if (record) record->add(t, qd, q_before, v_before, d.sensors);
     const Sensors& s = d.sensors;
 
     const auto tau = s.tau.tail(nj).array().abs();
-    const auto w = d.v.tail(nj).array().abs();
+    const auto w = v_before.tail(nj).array().abs();
     sum_tau2 += s.tau.tail(nj).squaredNorm() / nj * dt;
-    sum_w2 += d.v.tail(nj).squaredNorm() / nj * dt;
+    sum_w2 += v_before.tail(nj).squaredNorm() / nj * dt;
     if (!std::isfinite(sum_tau2 + sum_w2) || !d.q.allFinite()) {
       r.stop_reason = "the simulation diverged";
       break;

@@ -1,0 +1,357 @@
+// The objective (Eq. 3 to 6) on hand-made rollouts, each term recomputed independently from the
+// rollout's trajectory CSV; early termination; the gene map and its symmetry filter; problem errors.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <random>
+#include <sstream>
+
+#include "simplan/error.hpp"
+#include "simplan/objective.hpp"
+#include "simplan/robot_loader.hpp"
+
+namespace fs = std::filesystem;
+
+namespace simplan {
+namespace {
+
+const std::string kRobots = std::string(SIMPLAN_SOURCE_DIR) + "/problems/robots";
+const std::string kHumanoid = kRobots + "/humanoid32/humanoid32.yaml";
+
+const Model& humanoid() {
+  static const Model m = loadRobot(kHumanoid, {});
+  return m;
+}
+
+std::string tempFile(const std::string& name, const std::string& text) {
+  const fs::path dir = fs::temp_directory_path() / ("simplan_objective_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::ofstream(dir / name) << text;
+  return (dir / name).string();
+}
+
+// A problem on `robot` from the given sections (YAML text), written to a file.
+std::string problemFile(const std::string& name, const std::string& body, const std::string& robot = kHumanoid) {
+  return tempFile(name, "robot: " + robot + "\n" + body);
+}
+
+// The trajectory CSV as columns.
+struct Csv {
+  std::vector<std::string> header;
+  std::vector<std::vector<double>> rows;
+  int col(const std::string& name) const {
+    for (size_t i = 0; i < header.size(); ++i)
+      if (header[i] == name) return static_cast<int>(i);
+    ADD_FAILURE() << "no column " << name;
+    return 0;
+  }
+};
+
+Csv readCsv(const Recording& rec) {
+  const std::string path = tempFile("rollout.csv", "");
+  rec.write(path);
+  std::ifstream in(path);
+  Csv c;
+  std::string line, cell;
+  std::getline(in, line);
+  std::stringstream h(line);
+  while (std::getline(h, cell, ',')) c.header.push_back(cell);
+  while (std::getline(in, line)) {
+    std::stringstream ss(line);
+    std::vector<double> row;
+    while (std::getline(ss, cell, ',')) row.push_back(std::stod(cell));
+    c.rows.push_back(row);
+  }
+  return c;
+}
+
+double B(double v, double soft, double hard) { return v <= soft ? 0 : std::pow((v - soft) / (hard - soft), 2); }
+
+TEST(Barrier, MatchesEquationSix) {
+  const Limit l{300, 600};
+  EXPECT_EQ(barrier(0, l), 0);
+  EXPECT_EQ(barrier(300, l), 0);
+  EXPECT_DOUBLE_EQ(barrier(450, l), 0.25);
+  EXPECT_DOUBLE_EQ(barrier(600, l), 1);
+  EXPECT_DOUBLE_EQ(barrier(900, l), 4);
+}
+
+// Holding the standing posture with a goal 0.3 m ahead: every term from the CSV.
+TEST(Objective, EveryTermOfAHoldMatchesTheRecordedRollout) {
+  const Model& m = humanoid();
+  for (const char* acc : {"worst", "integral"}) {
+    const std::string path = problemFile("hold.yaml", std::string(R"(
+start: {posture: stand}
+goal:
+  posture: stand
+  root: {position: [0.3, 0, 0.92], rotation: [0, 0, 0.35]}
+search_space: {duration: [1.2, 1.2], settle_time: 0.3}
+objective:
+  joint_torque: {soft: 20, hard: 600}
+  joint_velocity: {soft: 0.001, hard: 10}
+  foot_force: {soft: 300, hard: 4000}
+  foot_moment: {soft: 2, hard: 100}
+  accumulation: )") + acc + "\n");
+    const Problem p = readProblem(path, m);
+    const MotionObjective obj(m, p);
+    auto d = obj.makeRolloutData();
+    Recording rec(m);
+    const RolloutTerms t = obj.evaluate(obj.straightGene(1.2), *d, &rec);
+    ASSERT_TRUE(t.completed) << t.stop_reason;
+    const Csv c = readCsv(rec);
+    const double dt = p.sim.dt;
+    ASSERT_EQ(c.rows.size(), static_cast<size_t>(std::lround(1.5 / dt)));
+    const int nj = m.nj();
+    double tau2 = 0, w2 = 0, pe = 0, pf = 0;
+    for (const auto& row : c.rows) {
+      double e = 0, f = 0;
+      for (const Joint& j : m.joints) {
+        const double tau = row[c.col("tau_" + j.name)], w = row[c.col("qdot_" + j.name)];
+        tau2 += tau * tau / nj * dt;
+        w2 += w * w / nj * dt;
+        e += B(std::abs(tau), 20, 600) + B(std::abs(w), 0.001, 10);
+      }
+      for (const char* foot : {"lfoot_", "rfoot_"}) {
+        for (const char* k : {"fx", "fy", "fz"}) f += B(std::abs(row[c.col(std::string(foot) + k)]), 300, 4000);
+        for (const char* k : {"mx", "my", "mz"}) f += B(std::abs(row[c.col(std::string(foot) + k)]), 2, 100);
+      }
+      if (std::string(acc) == "worst") pe = std::max(pe, e), pf = std::max(pf, f);
+      else pe += e * dt / 1.5, pf += f * dt / 1.5;
+    }
+    EXPECT_GT(pe, 0);
+    EXPECT_GT(pf, 0);
+    EXPECT_NEAR(t.torque_term, std::sqrt(tau2), 1e-9 * std::sqrt(tau2));
+    EXPECT_NEAR(t.velocity_term, std::sqrt(w2), 1e-9 * std::sqrt(w2));
+    EXPECT_NEAR(t.inv_score, 10 * 1.2 + std::sqrt(tau2) + std::sqrt(w2), 1e-9 * t.inv_score);
+    EXPECT_NEAR(t.P_e, pe, 1e-9 * pe) << acc;
+    EXPECT_NEAR(t.P_f, pf, 1e-9 * pf) << acc;
+    // The robot stands still: the root ends about 0.3 m behind its goal and 0.35 rad off in yaw.
+    const auto& last = c.rows.back();
+    const double dx = std::abs(last[c.col("root_x")] - 0.3);
+    EXPECT_NEAR(dx, 0.3, 0.01);
+    const double expect_pr = B(dx, 0.1, 1.0) + B(0.35, 0.2, 1.5708);
+    EXPECT_NEAR(t.P_r, expect_pr, 0.02 * expect_pr);
+    EXPECT_EQ(t.P_t, 0);
+    EXPECT_NEAR(t.penalty, 1e6 * t.P_r + 1e3 * t.P_f + 1e6 * t.P_e + 1e6 * t.P_c, 1e-9 * t.penalty);
+    EXPECT_DOUBLE_EQ(t.objective, t.inv_score + t.penalty);
+    EXPECT_FALSE(t.feasible);  // P_r alone is > 1000
+  }
+}
+
+// A standing robot that holds still on its goal is feasible, and its score is what holding costs.
+TEST(Objective, HoldingStillOnTheGoalIsFeasible) {
+  const Model& m = humanoid();
+  const std::string path = problemFile("still.yaml", R"(
+start: {posture: stand}
+goal: {posture: stand, root: {position: [0, 0, 0.92]}}
+search_space: {duration: [1, 1], settle_time: 0.2}
+)");
+  const Problem p = readProblem(path, m);
+  const MotionObjective obj(m, p);
+  auto d = obj.makeRolloutData();
+  const RolloutTerms t = obj.evaluate(obj.straightGene(1.0), *d);
+  EXPECT_TRUE(t.completed);
+  EXPECT_TRUE(t.feasible) << t.objective;
+  EXPECT_EQ(t.penalty, 0);
+  EXPECT_GT(t.torque_term, 0);
+}
+
+// Toppling from a 0.4 rad forward pitch crosses the root-rotation hard limit: the rollout stops
+// at the first step beyond it and pays W_t (total - t).
+TEST(Objective, EarlyTerminationStopsAtTheFirstStepBeyondAHardLimit) {
+  const Model& m = humanoid();
+  const std::string path = problemFile("topple.yaml", R"(
+start: {posture: stand, pitch: 0.4, settle_time: 0}
+goal: {posture: stand, root: {position: [0, 0, 0.9], rotation: [0, 0.4, 0]}}
+search_space: {duration: [2, 2], settle_time: 1}
+objective:
+  root_rotation: {soft: 0.2, hard: 0.9}
+  root_position: {soft: 0.1, hard: 5}
+  joint_velocity: {soft: 3, hard: 100}
+  foot_force: {soft: 2000, hard: 1e9}
+  foot_moment: {soft: 50, hard: 1e9}
+  collision_hard: 1e9
+)");
+  const Problem p = readProblem(path, m);
+  const MotionObjective obj(m, p);
+  auto d = obj.makeRolloutData();
+  Recording rec(m);
+  const RolloutTerms t = obj.evaluate(obj.straightGene(2.0), *d, &rec);
+  ASSERT_FALSE(t.completed);
+  EXPECT_NE(t.stop_reason.find("root rotation"), std::string::npos) << t.stop_reason;
+  EXPECT_LT(t.steps, 3000);
+  EXPECT_DOUBLE_EQ(t.simulated_time, t.steps * p.sim.dt);
+  EXPECT_DOUBLE_EQ(t.P_t, 3.0 - t.simulated_time);
+  EXPECT_GE(t.penalty, 1e6 * t.P_t);
+  EXPECT_FALSE(t.feasible);
+  // The recording holds the start of every step taken, each of which passed the check; the state the
+  // last step reached did not. Start and goal have the same rotation, so the path's reference is it.
+  const Csv c = readCsv(rec);
+  ASSERT_EQ(static_cast<long>(c.rows.size()), t.steps);
+  const Mat3 R0 = Eigen::AngleAxisd(0.4, Vec3::UnitY()).toRotationMatrix();
+  auto tilt = [&](const Mat3& R) { return rotationVector(R0.transpose() * R).cwiseAbs().maxCoeff(); };
+  for (size_t i = 0; i < c.rows.size(); ++i) {
+    const auto& row = c.rows[i];
+    const Vec3 r(row[c.col("root_rx")], row[c.col("root_ry")], row[c.col("root_rz")]);
+    ASSERT_LE(tilt(Eigen::AngleAxisd(r.norm(), r.normalized()).toRotationMatrix()), 0.9 + 1e-9) << "row " << i;
+  }
+  EXPECT_GT(tilt(rootPose(d->q).R), 0.9);
+}
+
+TEST(Objective, JointVelocityHardLimitStopsTheRollout) {
+  const Model& m = humanoid();
+  const std::string path = problemFile("fast.yaml", R"(
+start: {posture: stand}
+goal: {posture: kneel, root: {position: [0.2, 0, 0.52]}}
+search_space: {duration: [1, 1]}
+objective: {joint_velocity: {soft: 0.2, hard: 0.5}}
+)");
+  const Problem p = readProblem(path, m);
+  const MotionObjective obj(m, p);
+  auto d = obj.makeRolloutData();
+  Recording rec(m);
+  const RolloutTerms t = obj.evaluate(obj.straightGene(1.0), *d, &rec);
+  ASSERT_FALSE(t.completed);
+  EXPECT_NE(t.stop_reason.find("joint velocity"), std::string::npos) << t.stop_reason;
+  const Csv c = readCsv(rec);
+  auto fastest = [&](const std::vector<double>& row) {
+    double w = 0;
+    for (const Joint& j : m.joints) w = std::max(w, std::abs(row[c.col("qdot_" + j.name)]));
+    return w;
+  };
+  for (size_t i = 0; i + 1 < c.rows.size(); ++i) ASSERT_LE(fastest(c.rows[i]), 0.5) << "row " << i;
+  EXPECT_GT(fastest(c.rows.back()), 0.5);
+  EXPECT_GT(t.P_e, 0);
+}
+
+// Knee pads counted as collision links: P_c is the sum over steps of the recorded collision counts,
+// and the rollout stops when the running count passes collision_hard.
+TEST(Objective, CollisionCountIsTheRecordedSumAndItsHardLimitStops) {
+  std::ifstream in(kHumanoid);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string overlay = ss.str();
+  overlay.replace(overlay.find("urdf: humanoid32.urdf"), 21, "urdf: " + kRobots + "/humanoid32/humanoid32.urdf");
+  overlay += "\ncollision: {environment_links: [\"*_knee_pad\"]}\n";
+  const std::string robot = tempFile("kneepads.yaml", overlay);
+  const Model m = loadRobot(robot, {});
+  for (double hard : {1e9, 100.0}) {
+    const std::string path = problemFile("kneel.yaml", R"(
+start: {posture: kneel}
+goal: {posture: kneel, root: {position: [0, 0, 0.52]}}
+search_space: {duration: [1, 1], settle_time: 0}
+objective: {collision_hard: )" + std::to_string(hard) + "}\n", robot);
+    const Problem p = readProblem(path, m);
+    const MotionObjective obj(m, p);
+    auto d = obj.makeRolloutData();
+    Recording rec(m);
+    const RolloutTerms t = obj.evaluate(obj.straightGene(1.0), *d, &rec);
+    const Csv c = readCsv(rec);
+    double sum = 0, before_last = 0;
+    for (const auto& row : c.rows) {
+      before_last = sum;
+      sum += row[c.col("env_collisions")] + row[c.col("self_collisions")];
+    }
+    EXPECT_GT(sum, 0);
+    EXPECT_DOUBLE_EQ(t.P_c, sum);
+    if (hard > 1e8) {
+      EXPECT_TRUE(t.completed);
+      EXPECT_GT(sum, 100);
+    } else {
+      ASSERT_FALSE(t.completed);
+      EXPECT_NE(t.stop_reason.find("collision"), std::string::npos);
+      EXPECT_GT(sum, hard);
+      EXPECT_LE(before_last, hard);
+    }
+  }
+}
+
+TEST(GeneMap, SymmetryFilterHalvesTheGenesAndMirrorsThePostures) {
+  const Model& m = humanoid();
+  const std::string sym = problemFile("sym.yaml", R"(
+start: {posture: stand}
+goal: {posture: kneel, root: {position: [0.2, 0, 0.52]}}
+search_space: {symmetric: true}
+)");
+  const std::string asym = problemFile("asym.yaml", R"(
+start: {posture: stand}
+goal: {posture: kneel, root: {position: [0.2, 0, 0.52]}}
+)");
+  const Problem ps = readProblem(sym, m), pa = readProblem(asym, m);
+  const GeneMap gs = buildGeneMap(m, ps), ga = buildGeneMap(m, pa);
+  int pairs = 0, plane_plus = 0;
+  for (int j = 0; j < m.nj(); ++j) {
+    const Joint& jt = m.joints[j];
+    if (jt.mirror > j) ++pairs;
+    if (jt.mirror == j && jt.mirror_sign > 0) ++plane_plus;
+  }
+  EXPECT_EQ(ga.perPosture(), m.nj());
+  EXPECT_EQ(gs.perPosture(), pairs + plane_plus);
+  EXPECT_EQ(gs.dim(), pairs + plane_plus + 1);
+  EXPECT_LT(gs.perPosture(), m.nj() * 0.6);
+
+  const MotionObjective obj(m, ps);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(0, 1);
+  for (int trial = 0; trial < 20; ++trial) {
+    VecX g(gs.dim());
+    for (int i = 0; i < g.size(); ++i) g[i] = u(rng);
+    const PostureTrajectory traj = obj.trajectory(g);
+    const VecX q1 = traj.control().row(1).transpose();
+    for (int j = 0; j < m.nj(); ++j) {
+      const Joint& jt = m.joints[j];
+      EXPECT_NEAR(q1[jt.mirror], jt.mirror_sign * q1[j], 1e-12) << jt.name;
+      EXPECT_GE(q1[j], jt.lower - 1e-12);
+      EXPECT_LE(q1[j], jt.upper + 1e-12);
+    }
+    EXPECT_GE(traj.duration(), 1.0);
+    EXPECT_LE(traj.duration(), 5.0);
+  }
+}
+
+TEST(GeneMap, SymmetricProblemWithAnAsymmetricPostureIsAnError) {
+  const Model& m = humanoid();
+  const std::string path = problemFile("bad_sym.yaml", R"(
+start: {posture: {l_hip_r: 0.1}}
+goal: {posture: kneel, root: {position: [0.2, 0, 0.52]}}
+search_space: {symmetric: true}
+)");
+  const Problem p = readProblem(path, m);
+  try {
+    buildGeneMap(m, p);
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("not symmetric at joint 'l_hip_r'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+  }
+}
+
+void expectProblemError(const std::string& body, const std::string& where) {
+  const std::string path = problemFile("bad.yaml", body);
+  try {
+    readProblem(path, humanoid());
+    FAIL() << "expected an error for: " << body;
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(path + ":" + where), std::string::npos) << e.what();
+  }
+}
+
+TEST(Problem, BadFilesNameFileLineAndKey) {
+  const std::string ok_goal = "goal: {posture: kneel, root: {position: [0, 0, 0.5]}}\n";
+  expectProblemError("start: {posture: stand}\n" + ok_goal + "serach: {seed: 1}\n", "4: 'serach': unknown key");
+  expectProblemError("start: {posture: stand}\n" + ok_goal + "search: {seed: one}\n", "4: 'search.seed': expected an integer");
+  expectProblemError("start: {posture: {l_knee: 0.3}}\n" + ok_goal, "2: 'start.posture.l_knee': no moving joint");
+  expectProblemError("start: {posture: crouch}\n" + ok_goal, "2: 'start.posture': the robot's overlay has no posture");
+  expectProblemError("start: {posture: stand}\n" + ok_goal + "objective: {joint_torque: {soft: 700, hard: 600}}\n",
+                     "4: 'objective.joint_torque': hard must be larger");
+  expectProblemError("start: {posture: stand}\ngoal: {posture: kneel}\n", "3: 'goal.root': missing");
+  expectProblemError("start: {posture: stand}\n" + ok_goal + "search_space: {joints: [\"*_elbow\"]}\n",
+                     "4: 'search_space.joints': '*_elbow' matches no joint");
+  expectProblemError("start: {posture: stand}\n" + ok_goal + "search_space: {interpolation: cubic}\n",
+                     "4: 'search_space.interpolation'");
+}
+
+}  // namespace
+}  // namespace simplan

@@ -1,0 +1,261 @@
+// Stage-1 search: every algorithm on functions with a known minimum; the same result whatever the
+// thread count; a stopped run resumed from its checkpoint ends where an uninterrupted one does.
+#include <gtest/gtest.h>
+
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include <sys/wait.h>
+
+#include "simplan/error.hpp"
+#include "simplan/planner.hpp"
+#include "simplan/robot_loader.hpp"
+#include "simplan/search.hpp"
+#include "simplan/thread_pool.hpp"
+#include "test_util.hpp"
+
+namespace fs = std::filesystem;
+
+namespace simplan {
+namespace {
+
+const std::string kHumanoid = std::string(SIMPLAN_SOURCE_DIR) + "/problems/robots/humanoid32/humanoid32.yaml";
+
+fs::path tempDir(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("simplan_search_" + std::to_string(::getpid())) / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+// Shifted ellipsoid with its minimum 0 at x* inside the box; "feasible" within 1e-3 of it.
+BatchFunction ellipsoid(int dim, long* calls = nullptr) {
+  return [dim, calls](const std::vector<VecX>& x, std::vector<Evaluation>& out) {
+    out.resize(x.size());
+    for (size_t i = 0; i < x.size(); ++i) {
+      double f = 0;
+      for (int d = 0; d < dim; ++d) f += (d + 1) * std::pow(x[i][d] - (0.2 + 0.6 * d / dim), 2);
+      out[i] = {f, f < 1e-3};
+      if (calls) ++*calls;
+    }
+  };
+}
+
+struct AlgorithmCase {
+  std::string name;
+  int population;
+  long budget;
+  double tolerance;
+};
+
+void PrintTo(const AlgorithmCase& c, std::ostream* os) { *os << c.name; }
+
+class EveryAlgorithm : public ::testing::TestWithParam<AlgorithmCase> {};
+
+TEST_P(EveryAlgorithm, FindsTheMinimumOfAShiftedEllipsoid) {
+  const AlgorithmCase& c = GetParam();
+  SearchOptions o;
+  o.algorithm = c.name;
+  o.population = c.population;
+  o.budget_rollouts = c.budget;
+  o.stagnation_generations = 0;
+  long calls = 0;
+  const SearchSummary s = minimize(6, ellipsoid(6, &calls), o);
+  EXPECT_LT(s.best, c.tolerance) << c.name << " stopped by " << s.stop_reason;
+  EXPECT_EQ(s.rollouts, calls);
+  EXPECT_LE(s.rollouts, c.budget);
+  EXPECT_GE(s.first_feasible_rollouts, 1);
+  EXPECT_FALSE(s.history.empty());
+  for (size_t i = 1; i < s.history.size(); ++i) EXPECT_LE(s.history[i].best, s.history[i - 1].best);
+}
+
+INSTANTIATE_TEST_SUITE_P(Search, EveryAlgorithm,
+                         ::testing::Values(AlgorithmCase{"paper-ea", 64, 6000, 1e-4}, AlgorithmCase{"cmaes", 16, 4000, 1e-8},
+                                           AlgorithmCase{"nlopt:CRS2_LM", 0, 4000, 1e-4},
+                                           AlgorithmCase{"nlopt:LN_SBPLX", 0, 4000, 1e-8}),
+                         [](const auto& info) {
+                           std::string n = info.param.name;
+                           for (char& ch : n)
+                             if (!isalnum(static_cast<unsigned char>(ch))) ch = '_';
+                           return n;
+                         });
+
+TEST(Search, UnknownAlgorithmsAndGradientAlgorithmsAreErrors) {
+  SearchOptions o;
+  o.budget_rollouts = 10;
+  o.algorithm = "simplex";
+  EXPECT_THROW(minimize(2, ellipsoid(2), o), Error);
+  o.algorithm = "nlopt:NOPE";
+  EXPECT_THROW(minimize(2, ellipsoid(2), o), Error);
+  o.algorithm = "nlopt:LD_MMA";
+  EXPECT_THROW(minimize(2, ellipsoid(2), o), Error);
+}
+
+TEST(Search, SameSeedSameResultDifferentSeedDifferentPath) {
+  SearchOptions o;
+  o.population = 32;
+  o.budget_rollouts = 500;
+  const SearchSummary a = minimize(4, ellipsoid(4), o), b = minimize(4, ellipsoid(4), o);
+  EXPECT_EQ(a.best_x, b.best_x);
+  o.seed = 2;
+  const SearchSummary c = minimize(4, ellipsoid(4), o);
+  EXPECT_NE(a.best_x, c.best_x);
+}
+
+// Stop after part of the budget (a checkpoint per generation), resume to the full budget: the
+// same best point, bit for bit, and the same history, as one uninterrupted run.
+TEST(Search, ResumedRunEndsWhereAnUninterruptedOneDoes) {
+  for (const std::string alg : {"paper-ea", "cmaes", "nlopt:ISRES"}) {
+    const fs::path dir = tempDir("resume_" + std::to_string(std::hash<std::string>{}(alg)));
+    SearchOptions o;
+    o.algorithm = alg;
+    o.population = 24;
+    o.stagnation_generations = 0;
+    o.budget_rollouts = 960;
+    const SearchSummary whole = minimize(5, ellipsoid(5), o);
+
+    o.checkpoint = (dir / "checkpoint.json").string();
+    o.budget_rollouts = 400;
+    const SearchSummary first = minimize(5, ellipsoid(5), o);
+    ASSERT_TRUE(fs::exists(o.checkpoint)) << alg;
+    o.resume = true;
+    o.budget_rollouts = 960;
+    long calls = 0;
+    const SearchSummary rest = minimize(5, ellipsoid(5, &calls), o);
+    EXPECT_TRUE(rest.resumed);
+    EXPECT_EQ(rest.best_x, whole.best_x) << alg;
+    EXPECT_EQ(rest.best, whole.best) << alg;
+    EXPECT_EQ(rest.rollouts, whole.rollouts) << alg;
+    EXPECT_LT(calls, whole.rollouts) << alg << ": the resumed run must not redo the first part";
+    ASSERT_EQ(rest.history.size(), whole.history.size()) << alg;
+    for (size_t i = 0; i < whole.history.size(); ++i) EXPECT_EQ(rest.history[i].best, whole.history[i].best);
+    EXPECT_LT(first.rollouts, whole.rollouts);
+  }
+}
+
+TEST(Search, ResumeRefusesACheckpointOfAnotherRun) {
+  const fs::path dir = tempDir("mismatch");
+  SearchOptions o;
+  o.population = 16;
+  o.budget_rollouts = 64;
+  o.checkpoint = (dir / "checkpoint.json").string();
+  minimize(3, ellipsoid(3), o);
+  o.resume = true;
+  o.seed = 9;
+  try {
+    minimize(3, ellipsoid(3), o);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("seed"), std::string::npos) << e.what();
+  }
+  std::ofstream(o.checkpoint) << "{not json";
+  o.seed = 1;
+  EXPECT_THROW(minimize(3, ellipsoid(3), o), Error);
+}
+
+TEST(ThreadPool, RunsEveryIndexOnceAndRethrows) {
+  for (int threads : {1, 2, 3}) {
+    ThreadPool pool(threads);
+    std::vector<int> hits(1000, 0);
+    pool.parallelFor(1000, [&](int i, int w) {
+      ASSERT_LT(w, threads);
+      ++hits[i];
+    });
+    for (int h : hits) EXPECT_EQ(h, 1);
+    EXPECT_THROW(pool.parallelFor(10, [](int i, int) { if (i == 3) throw std::runtime_error("x"); }),
+                 std::runtime_error);
+    pool.parallelFor(5, [&](int i, int) { hits[i] = 7; });
+    EXPECT_EQ(hits[4], 7);
+  }
+}
+
+// A small knee problem: a short motion, a small population.
+std::string smallProblem(const fs::path& dir) {
+  const std::string path = (dir / "small.yaml").string();
+  std::ofstream(path) << "robot: " << kHumanoid << R"(
+start: {posture: stand, settle_time: 0.2}
+goal: {posture: kneel, root: {position: [0.21, 0, 0.524]}}
+search_space: {symmetric: true, duration: [1.0, 1.4], settle_time: 0.3}
+search: {population: 24, budget_rollouts: 96, seed: 3}
+)";
+  return path;
+}
+
+TEST(Plan, SameResultOnOneAndTwoThreads) {
+  const fs::path dir = tempDir("threads");
+  const Model m = loadRobot(kHumanoid, {});
+  const Problem p = readProblem(smallProblem(dir), m);
+  const MotionObjective obj(m, p);
+  for (const std::string alg : {"paper-ea", "cmaes"}) {
+    PlanOptions o;
+    o.search = searchOptionsOf(p);
+    o.search.algorithm = alg;
+    o.progress = false;
+    o.threads = 1;
+    const PlanResult one = plan(obj, o);
+    o.threads = 2;
+    const PlanResult two = plan(obj, o);
+    EXPECT_EQ(one.best_gene, two.best_gene) << alg;
+    EXPECT_EQ(one.best.objective, two.best.objective) << alg;
+    EXPECT_EQ(one.search.history.size(), two.search.history.size());
+    EXPECT_EQ(two.threads, 2);
+  }
+}
+
+// The command line: kill -9 a run after some generations, --resume it, compare result.json with
+// an uninterrupted run's.
+TEST(Plan, KilledRunResumesToTheUninterruptedResult) {
+  const fs::path dir = tempDir("kill");
+  const std::string problem = smallProblem(dir);
+  const std::string bin = SIMPLAN_BINARY;
+  const std::string budget = " --budget-rollouts 480 --threads 1 --quiet";
+  auto r = test::run(bin + " plan " + problem + " --out " + (dir / "whole").string() + budget);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+
+  const fs::path killed = dir / "killed";
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const std::string out = killed.string();
+    execl(bin.c_str(), bin.c_str(), "plan", problem.c_str(), "--out", out.c_str(), "--budget-rollouts", "480",
+          "--threads", "1", "--quiet", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // Wait for the third generation's checkpoint, then kill without warning.
+  int generations = 0;
+  for (int i = 0; i < 3000 && generations < 3; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    std::ifstream in(killed / "checkpoint.json");
+    if (!in) continue;
+    try {
+      generations = nlohmann::json::parse(in).at("generations").get<int>();
+    } catch (...) {
+    }
+  }
+  kill(pid, SIGKILL);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_GE(generations, 3) << "no checkpoint appeared";
+  ASSERT_FALSE(fs::exists(killed / "result.json")) << "the run finished before it was killed; make it longer";
+
+  r = test::run(bin + " plan " + problem + " --out " + killed.string() + budget + " --resume");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto a = nlohmann::json::parse(std::ifstream(dir / "whole" / "result.json"));
+  const auto b = nlohmann::json::parse(std::ifstream(killed / "result.json"));
+  EXPECT_EQ(a["gene"], b["gene"]);
+  EXPECT_EQ(a["objective"], b["objective"]);
+  EXPECT_EQ(a["terms"], b["terms"]);
+  EXPECT_EQ(a["rollouts"], b["rollouts"]);
+  EXPECT_TRUE(b["resumed"].get<bool>());
+  for (const char* f : {"history.csv", "best_trajectory.csv"}) EXPECT_TRUE(fs::exists(killed / f)) << f;
+
+  // Resuming without a checkpoint is a user error.
+  r = test::run(bin + " plan " + problem + " --out " + (dir / "nothing").string() + budget + " --resume");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+}
+
+}  // namespace
+}  // namespace simplan
