@@ -52,6 +52,9 @@ find_package(ccd REQUIRED CONFIG)
 # Two NLopt configs share the name; the C++ one is in nlopt_cxx (../shared/docs/dependencies.md).
 find_package(NLopt REQUIRED CONFIG HINTS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/nlopt_cxx)
 find_package(Threads REQUIRED)
+# Ipopt 3.11 has only a pkg-config file; it also adds the -DHAVE_CSTDDEF that IpSmartPtr.hpp needs.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 find_package(SUNDIALS 6.4 REQUIRED CONFIG COMPONENTS cvode nvecserial sunmatrixdense sunlinsoldense)
 
 add_library(simplan_core STATIC
@@ -80,12 +83,13 @@ add_library(simplan_core STATIC
   solvers/search.cpp
   solvers/paper_ea.cpp
   solvers/cmaes.cpp
+  solvers/ipopt_nlp.cpp
 )
 target_include_directories(simplan_core PUBLIC include PRIVATE src ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(simplan_core PRIVATE SIMPLAN_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(simplan_core
   PUBLIC Eigen3::Eigen
-  PRIVATE urdfdom::urdfdom_model NLopt::nlopt_cxx nlohmann_json::nlohmann_json Threads::Threads tinyxml2::tinyxml2 yaml-cpp Qhull::qhull_r assimp::assimp mujoco::mujoco ccd
+  PRIVATE urdfdom::urdfdom_model NLopt::nlopt_cxx PkgConfig::IPOPT nlohmann_json::nlohmann_json Threads::Threads tinyxml2::tinyxml2 yaml-cpp Qhull::qhull_r assimp::assimp mujoco::mujoco ccd
           SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense)
 
 add_executable(simplan

@@ -14,7 +14,12 @@
 //    factor drawn log-uniformly from [1/100, 1]: there are always steps small enough to refine the
 //    best, which a feasible region a few percent wide needs. Parents are drawn with a bias toward
 //    the best (rank floor(mu u^2) for uniform u): in a penalty landscape most of the elite are poor.
+// A run whose best has not improved by 0.1% for 10 generations has settled in a basin; the search
+// then starts again from new uniform random genes (the driver keeps the best point of every run),
+// since in the knee problems a fresh start finds a feasible basin sooner than a stuck one leaves
+// its own.
 #include <algorithm>
+#include <limits>
 #include <numeric>
 
 #include "solvers/algorithm.hpp"
@@ -26,6 +31,8 @@ namespace {
 constexpr double kEliteFraction = 0.3;
 constexpr double kGamma = 0.85;
 constexpr double kMinSigma = 1e-9, kMaxSigma = 1.0;
+constexpr int kRestartAfter = 10;           // generations without improvement
+constexpr double kImprovement = 1e-3;       // relative
 
 class PaperEA final : public Algorithm {
  public:
@@ -91,6 +98,17 @@ class PaperEA final : public Algorithm {
       }
     }
     sortPopulation();
+    if (!std::isfinite(run_best_) || f_[0] < run_best_ - kImprovement * std::abs(run_best_)) {
+      run_best_ = f_[0];
+      stall_ = 0;
+    } else if (++stall_ >= kRestartAfter) {
+      pop_.clear();  // the next ask() draws a new uniform population
+      f_.clear();
+      sigma_.clear();
+      run_best_ = std::numeric_limits<double>::infinity();
+      stall_ = 0;
+      ++restarts_;
+    }
   }
 
   nlohmann::json save() const override {
@@ -99,6 +117,9 @@ class PaperEA final : public Algorithm {
     j["x"] = nlohmann::json::array();
     for (const VecX& x : pop_) j["x"].push_back(toJson(x));
     j["f"] = f_;
+    j["run_best"] = jsonNumber(run_best_);
+    j["stall"] = stall_;
+    j["restarts"] = restarts_;
     j["sigma"] = nlohmann::json::array();
     for (const VecX& x : sigma_) j["sigma"].push_back(toJson(x));
     return j;
@@ -110,6 +131,9 @@ class PaperEA final : public Algorithm {
     f_ = j.at("f").get<std::vector<double>>();
     sigma_.clear();
     for (const auto& x : j.at("sigma")) sigma_.push_back(vecFromJson(x));
+    run_best_ = numberFromJson(j.at("run_best"));
+    stall_ = j.at("stall").get<int>();
+    restarts_ = j.at("restarts").get<int>();
   }
 
  private:
@@ -130,6 +154,8 @@ class PaperEA final : public Algorithm {
   std::vector<VecX> pop_, sigma_;  // sorted best first, with each gene's step sizes
   std::vector<double> f_;
   std::vector<VecX> asked_sigma_;  // step sizes of the points last asked
+  double run_best_ = std::numeric_limits<double>::infinity();
+  int stall_ = 0, restarts_ = 0;
 };
 
 }  // namespace
