@@ -95,6 +95,9 @@ class Simulator {
   const std::vector<char>& envCollisionVertex() const { return env_collision_vertex_; }
   // Frames of the feet (Model::left_foot, right_foot) and the bodies carrying them, or -1.
   int footBody(int side) const { return foot_body_[side]; }
+  // Model::jvertices as three coordinate arrays (axis 0, 1, 2), so that the plane test of a cluster's
+  // vertices runs as vector arithmetic.
+  const double* jvertexAxis(int axis) const { return jvertex_axis_[axis].data(); }
   // Body pairs checked for self-collision: non-adjacent, not in the overlay's ignore list, and not
   // already intersecting at the neutral posture.
   const SelfCollisionPairs& selfCollisionPairs() const { return self_pairs_; }
@@ -105,6 +108,7 @@ class Simulator {
   SimOptions options_;
   std::vector<char> env_collision_vertex_;
   std::array<int, 2> foot_body_{-1, -1};
+  std::array<std::vector<double>, 3> jvertex_axis_;
   SelfCollisionPairs self_pairs_;
 };
 

@@ -18,6 +18,8 @@ std::string SimOptions::validate() const {
 namespace {
 
 constexpr size_t kMaxPlanes = 16;  // planes seen from a body's frame are kept on the stack
+// Vertices whose plane depths are computed together: Model's clusters hold at most this many.
+constexpr int kChunk = 16;
 
 // Bodies on the chains from the root to each foot (the root itself excluded), and all below them.
 std::vector<char> legBodies(const Model& m) {
@@ -48,6 +50,10 @@ Simulator::Simulator(const Model& model, Environment env, SimOptions options)
   } else if (model.left_foot >= 0 || model.right_foot >= 0) {
     const std::vector<char> leg = legBodies(model);
     for (int v = 0; v < model.nvertex(); ++v) env_collision_vertex_[v] = !leg[model.vertex_body[v]];
+  }
+  for (int axis = 0; axis < 3; ++axis) {
+    jvertex_axis_[axis].assign(model.nvertex() + kChunk, 0.0);  // planeDepths() reads whole chunks
+    for (int v = 0; v < model.nvertex(); ++v) jvertex_axis_[axis][v] = model.jvertices[v][axis];
   }
   if (model.left_foot >= 0) foot_body_[0] = model.frames[model.left_foot].body;
   if (model.right_foot >= 0) foot_body_[1] = model.frames[model.right_foot].body;
@@ -129,16 +135,33 @@ inline bool sphereNearEnvironment(const Environment& env, const Vec3& c, double 
   return sphereNearBoxes(env, c, r);
 }
 
+using ChunkArray = Eigen::Array<double, kChunk, 1>;
+
+// Deepest penetration below the planes (pn, po: seen from the joint frame) of the kChunk vertices
+// at joint-frame coordinates x, y, z; -inf without planes. Whole fixed-size arrays, so that it runs
+// as vector arithmetic; the vertex arrays are padded so that it may read past a cluster's end.
+inline ChunkArray planeDepths(const double* x, const double* y, const double* z, const Vec3* pn,
+                              const double* po, size_t np) {
+  const Eigen::Map<const ChunkArray> X(x), Y(y), Z(z);
+  ChunkArray depth = ChunkArray::Constant(-kFar);
+  for (size_t k = 0; k < np; ++k) depth = depth.max(po[k] - (pn[k].x() * X + pn[k].y() * Y + pn[k].z() * Z));
+  return depth;
+}
+
 void contactForces(const Simulator& sim, SimData& d) {
   const Model& m = sim.model();
   const Environment& env = sim.environment();
   const bool drag = sim.options().anchor == AnchorMode::Drag;
   const std::vector<char>& env_vertex = sim.envCollisionVertex();
+  const double* jx = sim.jvertexAxis(0);
+  const double* jy = sim.jvertexAxis(1);
+  const double* jz = sim.jvertexAxis(2);
   Sensors& s = d.sensors;
   s.touching = s.sticking = s.sliding = s.env_collisions = 0;
   Vec3 foot_force[2] = {Vec3::Zero(), Vec3::Zero()}, foot_moment[2] = {Vec3::Zero(), Vec3::Zero()};
 
   const double dt = sim.options().dt;
+  const size_t np = env.planes.size();
   std::array<Vec3, kMaxPlanes> plane_n;
   std::array<double, kMaxPlanes> plane_o;
   for (int b = 0; b < m.nbody(); ++b) {
@@ -156,24 +179,28 @@ void contactForces(const Simulator& sim, SimData& d) {
       continue;
     }
     const Vec3 w = d.dyn.vel[b].head<3>(), vo = d.dyn.vel[b].tail<3>();
-    const int side = b == sim.footBody(0) ? 0 : b == sim.footBody(1) ? 1 : -1;
-    Vec3 force = Vec3::Zero(), moment = Vec3::Zero();
+    Vec6& wrench = d.fext[b];
     // The vertices' dampers D_i = a_i I + b_i n n^T, summed into C = sum G_i^T D_i G_i with
     // G_i = [-[x]x, I] (spatial velocity to point velocity): the isotropic parts through moments of
-    // the a_i, the normal parts as rank-one terms.
+    // the a_i, the normal parts as rank-one terms. C is only read where the body touches, so it is
+    // only cleared then.
     double a0 = 0, b0 = 0;
     Vec3 a1 = Vec3::Zero(), b1 = Vec3::Zero(), n0 = Vec3::Zero();
     Mat3 a2 = Mat3::Zero(), b2 = Mat3::Zero();
     Mat6& C = d.damping_dtC[b];
-    C.setZero();
     bool any = false;
-    for (size_t k = 0; k < env.planes.size(); ++k) {
+    // Planes seen from the joint frame turn each sphere and vertex rejection into one dot product
+    // per plane: n.(R v + p) = (R^T n).v + n.p.
+    for (size_t k = 0; k < np; ++k) {
       plane_n[k] = X.R.transpose() * env.planes[k].normal;
       plane_o[k] = env.planes[k].offset - env.planes[k].normal.dot(X.p);
     }
     for (int ci = body.cluster_begin; ci < body.cluster_end; ++ci) {
       const VertexCluster& cl = m.clusters[ci];
-      if (!sphereNearEnvironment(env, X * cl.jcenter, cl.radius)) {
+      bool near_plane = false;
+      for (size_t k = 0; k < np; ++k) near_plane |= plane_o[k] - plane_n[k].dot(cl.jcenter) > -cl.radius;
+      const bool near_box = !env.boxes.empty() && sphereNearBoxes(env, X * cl.jcenter, cl.radius);
+      if (!near_plane && !near_box) {
         if (d.cluster_touching[ci]) {
           std::fill(d.anchored.begin() + cl.begin, d.anchored.begin() + cl.end, 0);
           d.cluster_touching[ci] = 0;
@@ -181,89 +208,90 @@ void contactForces(const Simulator& sim, SimData& d) {
         continue;
       }
       bool cluster_any = false;
-      // Planes seen from the joint frame turn the per-vertex rejection into one dot product per
-      // plane: n.(R v + p) = (R^T n).v + n.p. Near a box every vertex takes the world-frame test.
-      const bool near_box = !env.boxes.empty() && sphereNearBoxes(env, X * cl.jcenter, cl.radius);
-      for (int i = cl.begin; i < cl.end; ++i) {
-        const Vec3& vj = m.jvertices[i];
-        if (!near_box) {
-          bool below = false;
-          for (size_t k = 0; k < env.planes.size(); ++k) below = below || plane_o[k] - plane_n[k].dot(vj) > 0;
-          if (!below) {
+      for (int c0 = cl.begin; c0 < cl.end; c0 += kChunk) {
+        const int n_chunk = std::min(kChunk, cl.end - c0);
+        // Near a box every vertex takes the world-frame test.
+        const ChunkArray plane_depth = near_box ? ChunkArray::Constant(kFar)
+                                                : planeDepths(jx + c0, jy + c0, jz + c0, plane_n.data(), plane_o.data(), np);
+        for (int k = 0; k < n_chunk; ++k) {
+          const int i = c0 + k;
+          if (!(plane_depth[k] > 0)) {
             d.anchored[i] = 0;
             continue;
           }
-        }
-        const Vec3 x = X * vj;
-        Vec3 n;
-        const double depth = penetration(env, x, n);
-        if (depth <= 0) {
-          d.anchored[i] = 0;
-          continue;
-        }
-        any = cluster_any = true;
-        ++s.touching;
-        s.env_collisions += env_vertex[i];
-        const ContactParams& cp = m.contact_groups[m.vertex_group[i]].params;
-        const Vec3 vel = vo + w.cross(x);
-        const double vn = n.dot(vel);
-        const double fn = std::max(0.0, cp.kp * depth - cp.kd * vn);  // never pulls
-        Vec3 f = fn * n;
-        double a = 0, bn = fn > 0 ? cp.kd : 0.0;
-        if (!d.anchored[i]) {
-          // First step below the surface: the anchor is where the vertex touched.
-          d.anchor[i] = x;
-          d.anchored[i] = 1;
-        } else if (fn > 0) {
-          Vec3 stretch = x - d.anchor[i];
-          stretch -= n.dot(stretch) * n;
-          const Vec3 vt = vel - vn * n;
-          Vec3 ft = -cp.kp_h * stretch - cp.kd_h * vt;
-          const double cap = cp.mu * fn, mag = ft.norm();
-          if (mag > cap) {
-            ft *= cap / mag;
-            ++s.sliding;
-            if (drag && cp.kp_h > 0)
-              d.anchor[i] = x + ft / cp.kp_h;  // spring force at the anchor equals the cap
-            else
-              d.anchor[i] = x;
-          } else {
-            ++s.sticking;
-            a = cp.kd_h;
-            bn = cp.kd - cp.kd_h;
+          const Vec3 x = X * m.jvertices[i];
+          Vec3 n = Vec3::Zero();  // set by penetration() wherever depth > 0
+          const double depth = penetration(env, x, n);
+          if (depth <= 0) {
+            d.anchored[i] = 0;
+            continue;
           }
-          f += ft;
-        } else {
-          d.anchor[i] = x;  // leaving: no normal force, so no friction either
-        }
-        if (a != 0) {
-          a0 += a;
-          a1 += a * x;
-          a2.noalias() += (a * x) * x.transpose();
-        }
-        if (bn != 0) {
-          if (b0 == 0 || n == n0) {
-            // Same surface normal as the body's first vertex (a plane): moments suffice.
-            n0 = n;
-            b0 += bn;
-            b1 += bn * x;
-            b2.noalias() += (bn * x) * x.transpose();
-          } else {
-            Vec6 g;
-            g.head<3>() = x.cross(n);
-            g.tail<3>() = n;
-            C.noalias() += (bn * g) * g.transpose();
+          if (!any) {
+            any = true;
+            C.setZero();
           }
-        }
-        d.fext[b].head<3>() += x.cross(f);
-        d.fext[b].tail<3>() += f;
-        if (side >= 0) {
-          force += f;
-          moment += x.cross(f);
+          cluster_any = true;
+          ++s.touching;
+          s.env_collisions += env_vertex[i];
+          const ContactParams& cp = m.contact_groups[m.vertex_group[i]].params;
+          const Vec3 vel = vo + w.cross(x);
+          const double vn = n.dot(vel);
+          const double fn = std::max(0.0, cp.kp * depth - cp.kd * vn);  // never pulls
+          Vec3 f = fn * n;
+          double a = 0, bn = fn > 0 ? cp.kd : 0.0;
+          if (!d.anchored[i]) {
+            // First step below the surface: the anchor is where the vertex touched.
+            d.anchor[i] = x;
+            d.anchored[i] = 1;
+          } else if (fn > 0) {
+            Vec3 stretch = x - d.anchor[i];
+            stretch -= n.dot(stretch) * n;
+            const Vec3 vt = vel - vn * n;
+            Vec3 ft = -cp.kp_h * stretch - cp.kd_h * vt;
+            const double cap = cp.mu * fn, mag = ft.norm();
+            if (mag > cap) {
+              ft *= cap / mag;
+              ++s.sliding;
+              if (drag && cp.kp_h > 0)
+                d.anchor[i] = x + ft / cp.kp_h;  // spring force at the anchor equals the cap
+              else
+                d.anchor[i] = x;
+            } else {
+              ++s.sticking;
+              a = cp.kd_h;
+              bn = cp.kd - cp.kd_h;
+            }
+            f += ft;
+          } else {
+            d.anchor[i] = x;  // leaving: no normal force, so no friction either
+          }
+          if (a != 0) {
+            a0 += a;
+            a1 += a * x;
+            a2.noalias() += (a * x) * x.transpose();
+          }
+          if (bn != 0) {
+            if (b0 == 0 || n == n0) {
+              // Same surface normal as the body's first vertex (a plane): moments suffice.
+              n0 = n;
+              b0 += bn;
+              b1 += bn * x;
+              b2.noalias() += (bn * x) * x.transpose();
+            } else {
+              Vec6 g;
+              g.head<3>() = x.cross(n);
+              g.tail<3>() = n;
+              C.noalias() += (bn * g) * g.transpose();
+            }
+          }
+          wrench.head<3>() += x.cross(f);
+          wrench.tail<3>() += f;
         }
       }
       d.cluster_touching[ci] = cluster_any;
     }
+    d.body_touching[b] = any;
+    if (!any) continue;
     if (b0 != 0) {
       // sum b g g^T with g = [x x n0; n0] = [-N x; n0], N = [n0]x.
       const Mat3 N = skew(n0);
@@ -280,8 +308,9 @@ void contactForces(const Simulator& sim, SimData& d) {
       C.bottomRightCorner<3, 3>().diagonal().array() += a0;
     }
     C *= dt;
-    d.body_touching[b] = any;
-    if (side >= 0) foot_force[side] += force, foot_moment[side] += moment;
+    // The wrench is about the world origin, as the foot's force and moment are.
+    const int side = b == sim.footBody(0) ? 0 : b == sim.footBody(1) ? 1 : -1;
+    if (side >= 0) foot_force[side] += wrench.tail<3>(), foot_moment[side] += wrench.head<3>();
   }
 
   // Foot wrenches in the foot frames: moment about the frame origin.
