@@ -213,6 +213,13 @@ void contactForces(const Simulator& sim, SimData& d) {
         // Near a box every vertex takes the world-frame test.
         const ChunkArray plane_depth = near_box ? ChunkArray::Constant(kFar)
                                                 : planeDepths(jx + c0, jy + c0, jz + c0, plane_n.data(), plane_o.data(), np);
+        // Most chunks near a surface have no vertex below it. Only a cluster that touched last step
+        // has anchors to forget. (The entries past n_chunk belong to other vertices: at worst the
+        // chunk takes the loop below for nothing.)
+        if (!(plane_depth.maxCoeff() > 0)) {
+          if (d.cluster_touching[ci]) std::fill(d.anchored.begin() + c0, d.anchored.begin() + c0 + n_chunk, 0);
+          continue;
+        }
         for (int k = 0; k < n_chunk; ++k) {
           const int i = c0 + k;
           if (!(plane_depth[k] > 0)) {
