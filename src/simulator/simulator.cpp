@@ -227,8 +227,9 @@ void contactForces(const Simulator& sim, SimData& d) {
             continue;
           }
           const Vec3 x = X * m.jvertices[i];
-          Vec3 n = Vec3::Zero();  // set by penetration() wherever depth > 0
-          const double depth = penetration(env, x, n);
+          // Against a single plane (flat ground), the rejection test has computed the depth already.
+          Vec3 n = env.planes.empty() ? Vec3::Zero() : env.planes[0].normal;
+          const double depth = near_box || np > 1 ? penetration(env, x, n) : plane_depth[k];
           if (depth <= 0) {
             d.anchored[i] = 0;
             continue;
