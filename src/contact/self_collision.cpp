@@ -145,13 +145,18 @@ SelfCollisionPairs selfCollisionPairs(const Model& model, const std::vector<Pose
 
 int countSelfCollisions(const Model& model, const std::vector<Pose>& body_poses, const SelfCollisionPairs& pairs) {
   int count = 0;
+  int last_a = -1;
+  // World centre of last_a's sphere: selfCollisionPairs() sorts by first body, so this is placed
+  // once per body rather than once per pair.
+  Vec3 ca = Vec3::Zero();
   for (const auto& [a, b] : pairs.pairs) {
     const Body& ba = model.bodies[a];
     const Body& bb = model.bodies[b];
     const Pose& Xa = body_poses[a];
     const Pose& Xb = body_poses[b];
     const double reach = ba.bound.radius + bb.bound.radius;
-    const Vec3 ca = Xa * ba.bound.center, cb = Xb * bb.bound.center;
+    if (a != last_a) ca = Xa * ba.bound.center, last_a = a;
+    const Vec3 cb = Xb * bb.bound.center;
     if ((ca - cb).squaredNorm() > reach * reach) continue;
     // Most pairs whose spheres overlap are still apart along the line between their centres; that
     // axis proves it with two passes over the vertices, where GJK needs tens of support calls.
