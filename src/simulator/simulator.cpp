@@ -55,6 +55,15 @@ Simulator::Simulator(const Model& model, Environment env, SimOptions options)
     jvertex_axis_[axis].assign(model.nvertex() + kChunk, 0.0);  // planeDepths() reads whole chunks
     for (int v = 0; v < model.nvertex(); ++v) jvertex_axis_[axis][v] = model.jvertices[v][axis];
   }
+  // A little slack, so that rounding in the box test never hides a vertex the vertex test would find.
+  const auto boxOf = [&](int begin, int end) {
+    if (begin == end) return Box{};
+    Vec3 lo = model.jvertices[begin], hi = lo;
+    for (int v = begin; v < end; ++v) lo = lo.cwiseMin(model.jvertices[v]), hi = hi.cwiseMax(model.jvertices[v]);
+    return Box{0.5 * (lo + hi), 0.5 * (hi - lo) + Vec3::Constant(1e-9)};
+  };
+  for (const VertexCluster& cl : model.clusters) cluster_box_.push_back(boxOf(cl.begin, cl.end));
+  for (const Body& body : model.bodies) body_box_.push_back(boxOf(body.vertex_begin, body.vertex_end));
   if (model.left_foot >= 0) foot_body_[0] = model.frames[model.left_foot].body;
   if (model.right_foot >= 0) foot_body_[1] = model.frames[model.right_foot].body;
 
@@ -128,11 +137,12 @@ inline bool sphereNearBoxes(const Environment& env, const Vec3& c, double r) {
   return false;
 }
 
-// Whether a sphere (centre c, radius r) can reach into the environment.
-inline bool sphereNearEnvironment(const Environment& env, const Vec3& c, double r) {
-  for (const Plane& p : env.planes)
-    if (p.normal.dot(c) - p.offset < r) return true;
-  return sphereNearBoxes(env, c, r);
+// Whether a joint-frame box reaches below one of the planes (pn, po: seen from the joint frame):
+// the box's lowest point along -n is its centre less |n|.half.
+inline bool boxBelowPlanes(const Simulator::Box& box, const Vec3* pn, const double* po, size_t np) {
+  bool below = false;
+  for (size_t k = 0; k < np; ++k) below |= po[k] - pn[k].dot(box.center) + pn[k].cwiseAbs().dot(box.half) > 0;
+  return below;
 }
 
 using ChunkArray = Eigen::Array<double, kChunk, 1>;
@@ -156,6 +166,8 @@ void contactForces(const Simulator& sim, SimData& d) {
   const double* jx = sim.jvertexAxis(0);
   const double* jy = sim.jvertexAxis(1);
   const double* jz = sim.jvertexAxis(2);
+  const std::vector<Simulator::Box>& cluster_box = sim.clusterBoxes();
+  const std::vector<Simulator::Box>& body_box = sim.bodyBoxes();
   Sensors& s = d.sensors;
   s.touching = s.sticking = s.sliding = s.env_collisions = 0;
   Vec3 foot_force[2] = {Vec3::Zero(), Vec3::Zero()}, foot_moment[2] = {Vec3::Zero(), Vec3::Zero()};
@@ -169,7 +181,14 @@ void contactForces(const Simulator& sim, SimData& d) {
     const Body& body = m.bodies[b];
     if (body.vertex_begin == body.vertex_end) continue;
     const Pose& X = d.dyn.oMj[b];
-    if (!sphereNearEnvironment(env, X * body.jbound_center, body.bound.radius)) {
+    // Planes seen from the joint frame turn each box and vertex rejection into one dot product per
+    // plane: n.(R v + p) = (R^T n).v + n.p.
+    for (size_t k = 0; k < np; ++k) {
+      plane_n[k] = X.R.transpose() * env.planes[k].normal;
+      plane_o[k] = env.planes[k].offset - env.planes[k].normal.dot(X.p);
+    }
+    if (!boxBelowPlanes(body_box[b], plane_n.data(), plane_o.data(), np) &&
+        !(!env.boxes.empty() && sphereNearBoxes(env, X * body.jbound_center, body.bound.radius))) {
       if (d.body_touching[b]) {
         std::fill(d.anchored.begin() + body.vertex_begin, d.anchored.begin() + body.vertex_end, 0);
         std::fill(d.cluster_touching.begin() + body.cluster_begin,
@@ -189,16 +208,9 @@ void contactForces(const Simulator& sim, SimData& d) {
     Mat3 a2 = Mat3::Zero(), b2 = Mat3::Zero();
     Mat6& C = d.damping_dtC[b];
     bool any = false;
-    // Planes seen from the joint frame turn each sphere and vertex rejection into one dot product
-    // per plane: n.(R v + p) = (R^T n).v + n.p.
-    for (size_t k = 0; k < np; ++k) {
-      plane_n[k] = X.R.transpose() * env.planes[k].normal;
-      plane_o[k] = env.planes[k].offset - env.planes[k].normal.dot(X.p);
-    }
     for (int ci = body.cluster_begin; ci < body.cluster_end; ++ci) {
       const VertexCluster& cl = m.clusters[ci];
-      bool near_plane = false;
-      for (size_t k = 0; k < np; ++k) near_plane |= plane_o[k] - plane_n[k].dot(cl.jcenter) > -cl.radius;
+      const bool near_plane = boxBelowPlanes(cluster_box[ci], plane_n.data(), plane_o.data(), np);
       const bool near_box = !env.boxes.empty() && sphereNearBoxes(env, X * cl.jcenter, cl.radius);
       if (!near_plane && !near_box) {
         if (d.cluster_touching[ci]) {
