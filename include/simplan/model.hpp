@@ -48,7 +48,7 @@ struct Joint {
   double mirror_sign = 1;
 };
 
-// A few contact vertices close together: the simulator tests the cluster's sphere before its vertices.
+// A few contact vertices close together: the simulator tests a bound of the cluster before its vertices.
 struct VertexCluster {
   int begin = 0, end = 0;          // vertices [begin, end) of one body
   Vec3 center = Vec3::Zero();      // in the body frame

@@ -7,8 +7,9 @@
 //
 // Time stepping, per step of dt:
 //   1. kinematics at (q, v): joint frames and spatial velocities of all bodies;
-//   2. contact forces of every vertex below an environment surface, for bodies whose bounding sphere
-//      reaches one (the others are skipped whole, their anchors forgotten);
+//   2. contact forces of every vertex below an environment surface, for bodies whose joint-frame
+//      bounding box reaches a plane or whose bounding sphere reaches a static box (the others are
+//      skipped whole, their anchors forgotten);
 //   3. PD torques tau = Kp (q_d - q) - Kd qdot, clamped at each joint's effort limit;
 //   4. ABA with the contact forces as external forces;
 //   5. v += dt qdd, then q moves by v dt (semi-implicit Euler).
