@@ -7,8 +7,9 @@
 //
 // Time stepping, per step of dt:
 //   1. kinematics at (q, v): joint frames and spatial velocities of all bodies;
-//   2. contact forces of every vertex below an environment surface, for bodies whose bounding sphere
-//      reaches one (the others are skipped whole, their anchors forgotten);
+//   2. contact forces of every vertex below an environment surface, for bodies whose joint-frame
+//      bounding box reaches a plane or whose bounding sphere reaches a static box (the others are
+//      skipped whole, their anchors forgotten);
 //   3. PD torques tau = Kp (q_d - q) - Kd qdot, clamped at each joint's effort limit;
 //   4. ABA with the contact forces as external forces;
 //   5. v += dt qdd, then q moves by v dt (semi-implicit Euler).
@@ -95,6 +96,18 @@ class Simulator {
   const std::vector<char>& envCollisionVertex() const { return env_collision_vertex_; }
   // Frames of the feet (Model::left_foot, right_foot) and the bodies carrying them, or -1.
   int footBody(int side) const { return foot_body_[side]; }
+  // Model::jvertices as three coordinate arrays (axis 0, 1, 2), so that the plane test of a cluster's
+  // vertices runs as vector arithmetic.
+  const double* jvertexAxis(int axis) const { return jvertex_axis_[axis].data(); }
+  // Bounding boxes, in the joint frame, of each vertex cluster's vertices (Model::clusters) and of
+  // each body's. Vertices sampled on a face make flat clusters, for which a box rejects far more
+  // than a sphere does.
+  struct Box {
+    Vec3 center = Vec3::Zero();
+    Vec3 half = Vec3::Zero();  // half extents
+  };
+  const std::vector<Box>& clusterBoxes() const { return cluster_box_; }
+  const std::vector<Box>& bodyBoxes() const { return body_box_; }
   // Body pairs checked for self-collision: non-adjacent, not in the overlay's ignore list, and not
   // already intersecting at the neutral posture.
   const SelfCollisionPairs& selfCollisionPairs() const { return self_pairs_; }
@@ -105,6 +118,8 @@ class Simulator {
   SimOptions options_;
   std::vector<char> env_collision_vertex_;
   std::array<int, 2> foot_body_{-1, -1};
+  std::array<std::vector<double>, 3> jvertex_axis_;
+  std::vector<Box> cluster_box_, body_box_;
   SelfCollisionPairs self_pairs_;
 };
 
