@@ -43,7 +43,8 @@ objective:
 
 search:
   algorithm: paper-ea
-  population: 1024
+  population: 256           # the reference used 1024 on 50 threads; on 2 cores 256 gives four times
+                            # the generations in the same time (population: 1024 reproduces it)
   seed: 1
   budget_seconds: 240
-  stagnation_generations: 30
+  stagnation_generations: 0 # use the whole budget: paper-ea restarts when a run stalls

@@ -14,7 +14,7 @@
 //    factor drawn log-uniformly from [1/100, 1]: there are always steps small enough to refine the
 //    best, which a feasible region a few percent wide needs. Parents are drawn with a bias toward
 //    the best (rank floor(mu u^2) for uniform u): in a penalty landscape most of the elite are poor.
-// A run whose best has not improved by 0.1% for 10 generations has settled in a basin; the search
+// A run whose best has not improved by 1% for 10 generations has settled in a basin; the search
 // then starts again from new uniform random genes (the driver keeps the best point of every run),
 // since in the knee problems a fresh start finds a feasible basin sooner than a stuck one leaves
 // its own.
@@ -32,7 +32,7 @@ constexpr double kEliteFraction = 0.3;
 constexpr double kGamma = 0.85;
 constexpr double kMinSigma = 1e-9, kMaxSigma = 1.0;
 constexpr int kRestartAfter = 10;           // generations without improvement
-constexpr double kImprovement = 1e-3;       // relative
+constexpr double kImprovement = 1e-2;       // relative
 
 class PaperEA final : public Algorithm {
  public:

@@ -38,6 +38,8 @@ std::vector<char> legBodies(const Model& m) {
 Simulator::Simulator(const Model& model, Environment env, SimOptions options)
     : model_(model), env_(std::move(env)), options_(options) {
   if (const std::string why = options_.validate(); !why.empty()) throw Error("", 0, "simulator options", why);
+  if (env_.planes.size() > kMaxPlanes)
+    throw Error("", 0, "environment", "at most " + std::to_string(kMaxPlanes) + " planes (use boxes for more surfaces)");
   for (const Plane& p : env_.planes)
     if (std::abs(p.normal.norm() - 1.0) > 1e-9)
       throw Error("", 0, "environment", "plane normal must be a unit vector");
