@@ -80,6 +80,7 @@ add_library(simplan_core STATIC
   src/objective/objective.cpp
   src/parallel/thread_pool.cpp
   src/planner/planner.cpp
+  src/planner/refine.cpp
   solvers/search.cpp
   solvers/paper_ea.cpp
   solvers/cmaes.cpp
@@ -104,6 +105,8 @@ add_executable(simplan
   src/cli/cmd_settle.cpp
   src/cli/cmd_bench_search.cpp
   src/cli/cmd_bench_rollouts.cpp
+  src/cli/cmd_refine.cpp
+  src/cli/cmd_bench_refine.cpp
 )
 target_include_directories(simplan PRIVATE src)
 target_compile_definitions(simplan PRIVATE SIMPLAN_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")

@@ -136,9 +136,24 @@ struct Driver {
         }
       }
       if (values[i] < s.best) s.best = values[i], s.best_x = x[i], s.best_feasible = out[i].feasible;
+      addToElite(values[i], out[i].feasible, x[i]);
     }
     rec.rollouts_per_second += dt > 0 ? x.size() / dt : 0;  // summed over calls, see endGeneration
     return values;
+  }
+
+  void addToElite(double f, bool feasible, const VecX& x) {
+    auto& e = s.elite;
+    if (static_cast<int>(e.size()) == SearchSummary::kEliteSize && f >= e.back().f) return;
+    for (size_t k = 0; k < e.size(); ++k)
+      if ((e[k].x - x).cwiseAbs().maxCoeff() <= 0.02) {
+        if (f >= e[k].f) return;  // a better neighbour is already in
+        e.erase(e.begin() + k);
+        break;
+      }
+    const auto at = std::upper_bound(e.begin(), e.end(), f, [](double v, const auto& p) { return v < p.f; });
+    e.insert(at, SearchSummary::ElitePoint{f, feasible, x});
+    if (static_cast<int>(e.size()) > SearchSummary::kEliteSize) e.pop_back();
   }
 
   // Closes a generation: history, stagnation, progress. `values` are all of the generation's values.
@@ -176,6 +191,8 @@ struct Driver {
     j["stall_best"] = solvers::jsonNumber(stall_best);
     j["history"] = json::array();
     for (const auto& r : s.history) j["history"].push_back(recordToJson(r));
+    j["elite"] = json::array();
+    for (const auto& e : s.elite) j["elite"].push_back({{"f", e.f}, {"feasible", e.feasible}, {"x", solvers::toJson(e.x)}});
     return j;
   }
 
@@ -199,6 +216,8 @@ struct Driver {
     stall = j.at("stall").get<int>();
     stall_best = solvers::numberFromJson(j.at("stall_best"));
     for (const auto& r : j.at("history")) s.history.push_back(recordFromJson(r));
+    for (const auto& e : j.at("elite"))
+      s.elite.push_back({e.at("f").get<double>(), e.at("feasible").get<bool>(), solvers::vecFromJson(e.at("x"))});
     s.resumed = true;
   }
 

@@ -18,6 +18,7 @@ add_executable(simplan_tests
   objective_test.cpp
   search_test.cpp
   nlp_test.cpp
+  refine_test.cpp
 )
 target_include_directories(simplan_tests PRIVATE ${CMAKE_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(simplan_tests PRIVATE

@@ -266,5 +266,63 @@ TEST_F(Humanoid, SameInputsGiveTheSameTrajectoryBitForBit) {
   EXPECT_EQ(a.v, b.v);
 }
 
+
+// The smoothed contact law (SimOptions::contact_smoothing) at rest: each of the 9 vertices carries
+// m g / 9 = sigmoid(z) s softplus(softplus(z)) with z = d / eps and s = kp eps, solved for d.
+TEST(SmoothContact, BoxSettlesWhereTheSmoothedForceCarriesItsWeight) {
+  const double kp = 1.0e4, eps = 2e-3;
+  const Model m = box(10.0, Vec3(0.2, 0.2, 0.1), "{kp: 1.0e4, kd: 300, kp_h: 1.0e4, kd_h: 300, mu: 0.8}", 0.1);
+  SimOptions o;
+  o.contact_smoothing = eps;
+  o.anchor = AnchorMode::Drag;
+  const Simulator sim(m, Environment::flatGround(), o);
+  SimData d(sim);
+  reset(sim, d, placed(m, Vec3(0, 0, 0.05)), VecX::Zero(m.nv));
+  for (int k = 0; k < 4000; ++k) step(sim, d, VecX());
+  const double fn = 10.0 * kG / 9, fscale = kp * eps;
+  auto force = [&](double z) { return fscale / (1 + std::exp(-z)) * std::log1p(std::exp(std::log1p(std::exp(z)))); };
+  double lo = -8, hi = 8;  // force is increasing in z
+  for (int i = 0; i < 200; ++i) (force(0.5 * (lo + hi)) < fn ? lo : hi) = 0.5 * (lo + hi);
+  const double expect = eps * 0.5 * (lo + hi);
+  EXPECT_NEAR(-(d.q[2] - 0.05), expect, 1e-9);
+  EXPECT_GT(std::abs(expect - 10.0 * kG / (9 * kp)), 1e-5);  // the smoothing shows at this eps
+  EXPECT_EQ(d.sensors.touching, expect > 0 ? 9 : 0);
+}
+
+// Sliding down an incline above the friction angle: as eps -> 0 the smoothed rollout approaches the
+// exact one (with dragged anchors), the error shrinking with eps.
+TEST(SmoothContact, ApproachesTheExactLawAsTheSmoothingVanishes) {
+  const double mu = 0.5, slope = 1.3 * std::atan(mu);
+  const Model m = box(5.0, Vec3(0.2, 0.2, 0.1), "{kp: 2.0e4, kd: 500, kp_h: 2.0e4, kd_h: 500, mu: 0.5}", 0.1);
+  const Environment env = incline(slope);
+  const Mat3 R = Eigen::AngleAxisd(slope, Vec3::UnitY()).toRotationMatrix();
+  auto run = [&](double eps) {
+    SimOptions o;
+    o.anchor = AnchorMode::Drag;
+    o.contact_smoothing = eps;
+    const Simulator sim(m, env, o);
+    SimData d(sim);
+    reset(sim, d, placed(m, R * Vec3(0, 0, 0.0495), R), VecX::Zero(m.nv));
+    for (int k = 0; k < 1500; ++k) step(sim, d, VecX());
+    return VecX(d.q.head<3>());
+  };
+  const VecX exact = run(0);
+  double prev = 1e9;
+  for (double eps : {1e-3, 1e-4, 1e-5, 1e-6}) {
+    const double err = (run(eps) - exact).norm();
+    EXPECT_LT(err, prev) << "eps " << eps;
+    prev = err;
+  }
+  const double coarse = (run(1e-3) - exact).norm();
+  EXPECT_LT(prev, 1e-3);
+  EXPECT_GT(coarse, 10 * prev);  // eps = 1 mm is visibly different, 1 um much closer
+}
+
+TEST(SmoothContact, NegativeSmoothingIsRejected) {
+  SimOptions o;
+  o.contact_smoothing = -1;
+  EXPECT_FALSE(o.validate().empty());
+}
+
 }  // namespace
 }  // namespace simplan

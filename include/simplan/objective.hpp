@@ -54,6 +54,15 @@ struct RolloutTerms {
   long steps = 0;
 };
 
+// Stage 2's functions of a gene (docs/refine.md): a rollout in the smoothed simulator that always
+// runs to its end, the objective 1/S and smooth constraints g <= 0 standing for the penalty terms.
+struct SmoothTerms {
+  enum Constraint { JointExcess, FootExcess, RootPosition, RootRotation, CollisionDepth, kCount };
+  static const char* name(int k);
+  double inv_score = 0;
+  VecX g = VecX::Zero(kCount);
+};
+
 class MotionObjective {
  public:
   // Keeps references to `model` and `problem`; settles the start posture once.
@@ -81,10 +90,15 @@ class MotionObjective {
   // Scores a trajectory directly (tests, replays).
   RolloutTerms evaluate(const PostureTrajectory& traj, SimData& d, Recording* record = nullptr) const;
 
+  // The smoothed simulator (problem.refine.smoothing, dragged anchors) and its rollouts.
+  const Simulator& smoothSimulator() const { return *smooth_sim_; }
+  std::unique_ptr<SimData> makeSmoothRolloutData() const;
+  SmoothTerms evaluateSmooth(const VecX& gene, SimData& d, Recording* record = nullptr) const;
+
  private:
   const Model& model_;
   const Problem& problem_;
-  std::unique_ptr<Simulator> sim_;
+  std::unique_ptr<Simulator> sim_, smooth_sim_;
   GeneMap genes_;
   VecX q0_, v0_;
   Pose start_root_;

@@ -7,7 +7,10 @@
 //   checkpoint.json      the whole search state after the last generation (for --resume)
 #include <string>
 
+#include <optional>
+
 #include "simplan/objective.hpp"
+#include "simplan/refine.hpp"
 #include "simplan/search.hpp"
 
 namespace simplan {
@@ -17,6 +20,10 @@ struct PlanOptions {
   int threads = 0;           // 0: all hardware threads
   std::string out_dir;       // empty: write nothing
   bool progress = true;      // a line on stderr per generation
+  // Stage 2 after stage 1 (plan --refine): the best `refine_seeds` distinct genes of stage 1.
+  bool refine = false;
+  int refine_seeds = 3;
+  RefineOptions refine_options;
 };
 
 struct PlanResult {
@@ -24,11 +31,21 @@ struct PlanResult {
   RolloutTerms best;         // the best gene's rollout
   VecX best_gene;
   int threads = 1;
+  RolloutTerms stage1_best;  // before stage 2
+  std::optional<RefineResult> stage2;
 };
 
 PlanResult plan(const MotionObjective& objective, const PlanOptions& options);
 
 // The search settings of a problem file, as defaults for the command line to override.
 SearchOptions searchOptionsOf(const Problem& problem);
+
+// simplan refine: stage 2 on the best `seeds` genes of the stage-1 run in run_dir (its result.json),
+// written to out_dir like a planning run (result.json with a stage-2 section, best_trajectory.csv).
+RefineResult refineRun(const MotionObjective& objective, const std::string& run_dir, const std::string& out_dir,
+                       int seeds, const RefineOptions& options);
+
+// The genes of a run's result.json elite, best first (at most `count`).
+std::vector<VecX> eliteGenesOf(const std::string& run_dir, int count);
 
 }  // namespace simplan

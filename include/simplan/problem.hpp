@@ -67,6 +67,18 @@ struct SearchSettings {
   double stagnation_tolerance = 1e-6;  // relative
 };
 
+// Stage 2 (Ipopt on smoothed rollouts; docs/refine.md).
+struct RefineSettings {
+  int seeds = 3;                 // the best K distinct genes of stage 1 are refined
+  double smoothing = 0.002;      // contact smoothing length [m] of the smoothed rollouts
+  double sharpness = 50;         // beta of the smooth excess softplus(beta (r - 1)) / beta
+  double fd_step = 1e-3;         // finite-difference step in the unit gene box
+  bool central = true;
+  int max_iterations = 30;
+  double tolerance = 1e-4;
+  double max_seconds = 0;        // per seed; 0: none
+};
+
 struct Problem {
   std::string path;        // the YAML file
   std::string robot_path;  // URDF or overlay
@@ -84,6 +96,7 @@ struct Problem {
   SearchSpace space;
   ObjectiveParams objective;
   SearchSettings search;
+  RefineSettings refine;
 };
 
 // Reads the robot-independent part; readProblem() resolves joint names against `model`.

@@ -70,6 +70,15 @@ struct SearchSummary {
   double wall_seconds = 0;   // over resumed runs too
   bool resumed = false;
   std::vector<GenerationRecord> history;
+  // The best points found that differ from each other by more than 0.02 in some coordinate (up to
+  // kEliteSize, best first): the seeds of stage 2.
+  static constexpr int kEliteSize = 8;
+  struct ElitePoint {
+    double f;
+    bool feasible;
+    VecX x;
+  };
+  std::vector<ElitePoint> elite;
 };
 
 // Minimizes over [0, 1]^dim. Throws Error on bad options or an unusable checkpoint.

@@ -61,6 +61,14 @@ struct SimOptions {
   // Check self-collision every N steps (0: never). A check costs about two steps on humanoid32, so
   // the default looks every 10 ms; Sensors::self_collisions holds the last check's count.
   int self_collision_every = 10;
+  // Smoothing length [m] of the smoothed contact law (stage 2 differentiates rollouts by finite
+  // differences, which the exact law's switches would defeat); 0: the exact law. With eps > 0 the
+  // normal force is softplus-smoothed in depth and force (never pulling), the damper is gated by a
+  // sigmoid of depth / eps, the friction cap mu f_n is a smooth minimum over an anchor stretch of
+  // eps, and the anchor is dragged continuously so that its spring carries the capped force. It
+  // approaches the exact law with AnchorMode::Drag as eps -> 0, and acts up to 8 eps above a surface.
+  // The servos' effort clamp becomes a smooth minimum too (over 5% of the limit).
+  double contact_smoothing = 0;
   // Returns "" when valid, else why not.
   std::string validate() const;
 };
@@ -76,6 +84,7 @@ struct Sensors {
   Vec3 imu_accel = Vec3::Zero();      // root-origin proper acceleration (gravity included), root frame
   int touching = 0, sticking = 0, sliding = 0;  // vertices below a surface, of which held or slipping
   int env_collisions = 0;   // vertices of the collision-checked links below a surface
+  double env_collision_depth = 0;  // their summed depth [m] (smoothed under contact_smoothing)
   int self_collisions = 0;  // body pairs whose hulls intersect, at the last check
 };
 

@@ -25,6 +25,9 @@ int runPlan(const PlanArgs& args) {
   o.threads = args.threads;
   o.out_dir = args.out;
   o.progress = !args.quiet;
+  o.refine = args.refine;
+  o.refine_seeds = args.refine_seeds >= 0 ? args.refine_seeds : problem.refine.seeds;
+  o.refine_options = refineOptionsOf(problem);
   if (args.resume && !std::filesystem::exists(std::filesystem::path(args.out) / "checkpoint.json"))
     throw Error(args.out, 0, "--resume", "no checkpoint.json in this folder to resume from");
 
@@ -37,6 +40,10 @@ int runPlan(const PlanArgs& args) {
   if (r.search.first_feasible_rollouts >= 0)
     std::cout << "first feasible motion after " << r.search.first_feasible_rollouts << " rollouts, "
               << r.search.first_feasible_seconds << " s\n";
+  if (r.stage2)
+    std::cout << "stage 2 (Ipopt on " << r.stage2->seeds.size() << " genes): stage-1 best " << r.stage1_best.objective
+              << " -> " << r.best.objective << " (" << (r.best.feasible ? "feasible" : "infeasible") << "), "
+              << r.stage2->rollouts << " rollouts in " << r.stage2->wall_seconds << " s\n";
   std::cout << "wrote " << args.out << "/result.json, history.csv, best_trajectory.csv\n";
   return 0;
 }

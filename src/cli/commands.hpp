@@ -74,6 +74,8 @@ struct PlanArgs {
   double budget_seconds = -1;     // < 0: the problem's
   bool resume = false;
   bool quiet = false;
+  bool refine = false;
+  int refine_seeds = -1;          // < 0: the problem's
 };
 int runPlan(const PlanArgs& args);
 
@@ -110,5 +112,29 @@ struct BenchRolloutsArgs {
   bool json = false;
 };
 int runBenchRollouts(const BenchRolloutsArgs& args);
+
+}  // namespace simplan::cli
+
+namespace simplan::cli {
+
+struct RefineArgs {
+  std::string run_dir;
+  std::string out;
+  std::string problem;   // default: the run's problem
+  int seeds = -1;        // < 0: the problem's refine.seeds
+  int threads = 0;
+  bool quiet = false;
+};
+int runRefine(const RefineArgs& args);
+
+struct BenchRefineArgs {
+  std::vector<std::string> problems;  // default: the three knee problems
+  int seeds = 1;
+  double budget_seconds = 120;        // per run: stage 1 alone, or half stage 1 and half Ipopt
+  int threads = 0;
+  std::string out;
+  bool json = false;
+};
+int runBenchRefine(const BenchRefineArgs& args);
 
 }  // namespace simplan::cli

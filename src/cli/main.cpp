@@ -64,6 +64,19 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber)->excludes(br);
   plan_cmd->add_flag("--resume", plan.resume, "continue the run whose checkpoint is in --out");
   plan_cmd->add_flag("--quiet", plan.quiet, "no progress lines");
+  plan_cmd->add_flag("--refine", plan.refine, "then refine the best genes with Ipopt (stage 2)");
+  plan_cmd->add_option("--refine-seeds", plan.refine_seeds, "genes to refine (default: the problem's refine.seeds)")
+      ->check(CLI::PositiveNumber);
+
+  simplan::cli::RefineArgs refine;
+  auto* refine_cmd = app.add_subcommand("refine", "stage 2: refine a planning run's best genes with Ipopt");
+  refine_cmd->add_option("run_dir", refine.run_dir, "a planning run's output folder")->required();
+  refine_cmd->add_option("--out", refine.out, "output folder")->required();
+  refine_cmd->add_option("--seeds", refine.seeds, "the best K distinct genes of the run (default: the problem's)")
+      ->check(CLI::PositiveNumber);
+  refine_cmd->add_option("--problem", refine.problem, "problem YAML (default: the run's)");
+  refine_cmd->add_option("--threads", refine.threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  refine_cmd->add_flag("--quiet", refine.quiet, "no progress lines");
 
   simplan::cli::SettleArgs settle;
   auto* settle_cmd = app.add_subcommand("settle", "the resting root pose of a posture on the ground");
@@ -110,6 +123,15 @@ int main(int argc, char** argv) {
   brol_cmd->add_option("--threads", brol.threads, "threads to compare with 1 (default: all cores)");
   brol_cmd->add_flag("--json", brol.json, "print one JSON object");
 
+  simplan::cli::BenchRefineArgs bref;
+  auto* bref_cmd = bench_cmd->add_subcommand("refine", "stage 1 alone against stage 1 + Ipopt at the same wall budget");
+  bref_cmd->add_option("--problem", bref.problems, "problem YAML (repeatable; default: the three knee problems)");
+  bref_cmd->add_option("--seeds", bref.seeds, "seeds 1..N")->check(CLI::PositiveNumber);
+  bref_cmd->add_option("--budget-seconds", bref.budget_seconds, "wall budget per run")->check(CLI::PositiveNumber);
+  bref_cmd->add_option("--threads", bref.threads, "worker threads (default: all cores)");
+  bref_cmd->add_option("--out", bref.out, "folder for the runs' outputs");
+  bref_cmd->add_flag("--json", bref.json, "also print every run as JSON");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -123,6 +145,8 @@ int main(int argc, char** argv) {
     if (*sim_cmd) return simplan::cli::runSim(sim);
     if (*plan_cmd) return simplan::cli::runPlan(plan);
     if (*settle_cmd) return simplan::cli::runSettle(settle);
+    if (*refine_cmd) return simplan::cli::runRefine(refine);
+    if (*bref_cmd) return simplan::cli::runBenchRefine(bref);
     if (*brol_cmd) return simplan::cli::runBenchRollouts(brol);
     if (*bsearch_cmd) return simplan::cli::runBenchSearch(bsearch);
     if (*bsim_cmd) return simplan::cli::runBenchSim(bsim);

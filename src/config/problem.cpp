@@ -112,7 +112,7 @@ Problem readProblem(const std::string& path, const Model& m) {
   const YamlReader r(path);
   const YAML::Node& root = r.root();
   r.checkKeys(root, "", {"robot", "environment", "simulation", "start", "goal", "search_space", "objective",
-                         "search"});
+                         "search", "refine"});
   Problem p;
   p.path = path;
   if (!root["robot"]) r.fail(root, "robot", "missing: the problem must name its robot");
@@ -256,6 +256,28 @@ Problem readProblem(const std::string& path, const Model& m) {
       if (ss.stagnation_generations < 0) r.fail(s["stagnation_generations"], "search.stagnation_generations", "must not be negative");
     }
     if (s["stagnation_tolerance"]) ss.stagnation_tolerance = nonNegative(r, s["stagnation_tolerance"], "search.stagnation_tolerance");
+  }
+  if (const auto s = root["refine"]) {
+    RefineSettings& rs = p.refine;
+    r.checkKeys(s, "refine", {"seeds", "smoothing", "sharpness", "fd_step", "central", "max_iterations", "tolerance",
+                              "max_seconds"});
+    if (s["seeds"]) {
+      rs.seeds = r.toInt(s["seeds"], "refine.seeds");
+      if (rs.seeds < 1) r.fail(s["seeds"], "refine.seeds", "must be at least 1");
+    }
+    if (s["smoothing"]) rs.smoothing = positive(r, s["smoothing"], "refine.smoothing");
+    if (s["sharpness"]) rs.sharpness = positive(r, s["sharpness"], "refine.sharpness");
+    if (s["fd_step"]) {
+      rs.fd_step = positive(r, s["fd_step"], "refine.fd_step");
+      if (rs.fd_step >= 0.5) r.fail(s["fd_step"], "refine.fd_step", "must be below 0.5 (genes are in [0, 1])");
+    }
+    if (s["central"]) rs.central = r.toBool(s["central"], "refine.central");
+    if (s["max_iterations"]) {
+      rs.max_iterations = r.toInt(s["max_iterations"], "refine.max_iterations");
+      if (rs.max_iterations < 0) r.fail(s["max_iterations"], "refine.max_iterations", "must not be negative");
+    }
+    if (s["tolerance"]) rs.tolerance = positive(r, s["tolerance"], "refine.tolerance");
+    if (s["max_seconds"]) rs.max_seconds = nonNegative(r, s["max_seconds"], "refine.max_seconds");
   }
   return p;
 }

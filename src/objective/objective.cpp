@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "simplan/error.hpp"
 
@@ -89,6 +90,11 @@ MotionObjective::MotionObjective(const Model& model, const Problem& problem)
     : model_(model), problem_(problem) {
   if (!model.floating_base) throw Error(problem.path, 0, "robot", "the planner needs a floating-base robot");
   sim_ = std::make_unique<Simulator>(model, problem.environment, problem.sim);
+  SimOptions smooth = problem.sim;
+  smooth.contact_smoothing = problem.refine.smoothing;
+  smooth.anchor = AnchorMode::Drag;
+  smooth.self_collision_every = 0;  // counts are not smooth; the exact re-check sees them
+  smooth_sim_ = std::make_unique<Simulator>(model, problem.environment, smooth);
   genes_ = buildGeneMap(model, problem);
   SimData d(*sim_);
   reset(*sim_, d, configurationOnGround(model, problem.start_joints, problem.start_pitch, 0), VecX::Zero(model.nv));
@@ -102,6 +108,12 @@ MotionObjective::MotionObjective(const Model& model, const Problem& problem)
 MotionObjective::~MotionObjective() = default;
 
 std::unique_ptr<SimData> MotionObjective::makeRolloutData() const { return std::make_unique<SimData>(*sim_); }
+std::unique_ptr<SimData> MotionObjective::makeSmoothRolloutData() const { return std::make_unique<SimData>(*smooth_sim_); }
+
+const char* SmoothTerms::name(int k) {
+  static const char* names[] = {"joint_excess", "foot_excess", "root_position", "root_rotation", "collision_depth"};
+  return k >= 0 && k < kCount ? names[k] : "?";
+}
 
 PostureTrajectory MotionObjective::trajectory(const VecX& gene) const {
   if (gene.size() != dim()) throw Error("", 0, "gene", "has " + std::to_string(gene.size()) + " values, expected " + std::to_string(dim()));
@@ -247,6 +259,74 @@ RolloutTerms MotionObjective::evaluate(const PostureTrajectory& traj, SimData& d
   r.objective = r.inv_score + r.penalty;
   if (!std::isfinite(r.objective)) r.objective = 1e300;
   r.feasible = r.completed && r.objective < op.feasible_below;
+  return r;
+}
+
+namespace {
+
+// softplus(beta (r - 1)) / beta: 0 well below the limit r = 1, r - 1 well above, smooth between.
+inline double excess(double r, double beta) {
+  const double z = beta * (r - 1);
+  return (z > 30 ? z : std::log1p(std::exp(z))) / beta;
+}
+
+// A smooth maximum (log-sum-exp) of a few values.
+double smoothMax(const Vec3& v, double beta) {
+  const double m = v.maxCoeff();
+  return m + std::log((beta * (v.array() - m)).exp().sum()) / beta;
+}
+
+// Mean excess a limit allows before its constraint counts as violated: the barrier B is small there.
+constexpr double kExcessAllowance = 1e-4;
+constexpr double kDepthAllowance = 1e-6;  // [m s] of summed collision depth
+
+}  // namespace
+
+SmoothTerms MotionObjective::evaluateSmooth(const VecX& gene, SimData& d, Recording* record) const {
+  const PostureTrajectory traj = trajectory(gene);
+  const Simulator& sim = *smooth_sim_;
+  const Model& m = model_;
+  const ObjectiveParams& op = problem_.objective;
+  const double beta = problem_.refine.sharpness, dt = sim.options().dt;
+  const int nj = m.nj();
+  const double total = traj.duration() + problem_.space.settle_time;
+  const long n = std::max(1L, std::lround(total / dt));
+  reset(sim, d, q0_, v0_);
+  VecX qd(nj), q_before, v_before(m.nv);
+  double sum_tau2 = 0, sum_w2 = 0, ej = 0, ef = 0, depth = 0;
+  for (long k = 0; k < n; ++k) {
+    const double t = k * dt;
+    traj.at(t, qd);
+    v_before = d.v;
+    if (record) q_before = d.q;
+    step(sim, d, qd);
+    if (record) record->add(t, qd, q_before, v_before, d.sensors);
+    const Sensors& s = d.sensors;
+    sum_tau2 += s.tau.tail(nj).squaredNorm() / nj * dt;
+    sum_w2 += v_before.tail(nj).squaredNorm() / nj * dt;
+    double e = 0, f = 0;
+    for (const Joint& jt : m.joints)
+      e += excess(std::abs(s.tau[jt.v_index]) / op.joint_torque.soft, beta) +
+           excess(std::abs(v_before[jt.v_index]) / op.joint_velocity.soft, beta);
+    for (const Vec6& wr : s.foot_wrench)
+      for (int c = 0; c < 6; ++c) f += excess(std::abs(wr[c]) / (c < 3 ? op.foot_force.soft : op.foot_moment.soft), beta);
+    ej += e * dt;
+    ef += f * dt;
+    depth += s.env_collision_depth * dt;
+  }
+  SmoothTerms r;
+  r.inv_score = op.w_t * traj.duration() + op.w_e * std::sqrt(sum_tau2) + op.w_e * std::sqrt(sum_w2);
+  const Pose root = rootPose(d.q);
+  const Vec3 dp = (root.p - problem_.goal_root.p).cwiseAbs() / op.root_position.soft;
+  const Vec3 dr = rotationVector(problem_.goal_root.R.transpose() * root.R).cwiseAbs() / op.root_rotation.soft;
+  r.g[SmoothTerms::JointExcess] = ej / total - kExcessAllowance;
+  r.g[SmoothTerms::FootExcess] = ef / total - kExcessAllowance;
+  r.g[SmoothTerms::RootPosition] = smoothMax(dp, beta) - 1;
+  r.g[SmoothTerms::RootRotation] = smoothMax(dr, beta) - 1;
+  r.g[SmoothTerms::CollisionDepth] = depth - kDepthAllowance;
+  if (!std::isfinite(r.inv_score) || !r.g.allFinite() || !d.q.allFinite()) {
+    r.inv_score = std::numeric_limits<double>::quiet_NaN();  // Ipopt backtracks from NaN
+  }
   return r;
 }
 

@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <mutex>
@@ -71,6 +72,62 @@ std::string termsLine(const RolloutTerms& t) {
   return buf;
 }
 
+json smoothToJson(const SmoothTerms& t) {
+  json j = {{"inv_score", t.inv_score}};
+  for (int k = 0; k < SmoothTerms::kCount; ++k) j[SmoothTerms::name(k)] = t.g[k];
+  return j;
+}
+
+json stage2Json(const RefineResult& r) {
+  json seeds = json::array();
+  for (const auto& s : r.seeds)
+    seeds.push_back({{"ipopt_status", s.nlp.status},
+                     {"iterations", s.nlp.iterations},
+                     {"rollouts", s.nlp.evaluations},
+                     {"seconds", s.nlp.wall_seconds},
+                     {"accepted", s.accepted},
+                     {"smoothed_before", smoothToJson(s.smooth_before)},
+                     {"smoothed_after", smoothToJson(s.smooth_after)},
+                     {"exact_before", termsToJson(s.exact_before)},
+                     {"exact_after", termsToJson(s.exact_after)},
+                     {"gene_before", std::vector<double>(s.gene_before.data(), s.gene_before.data() + s.gene_before.size())},
+                     {"gene_after", std::vector<double>(s.gene_after.data(), s.gene_after.data() + s.gene_after.size())}});
+  return {{"seeds", seeds}, {"best_seed", r.best}, {"rollouts", r.rollouts}, {"wall_seconds", r.wall_seconds}};
+}
+
+// The part of result.json that describes the final motion.
+json runJson(const MotionObjective& obj, const VecX& gene, const RolloutTerms& terms) {
+  const PostureTrajectory traj = obj.trajectory(gene);
+  const Model& m = obj.model();
+  json postures = json::array();
+  for (int i = 0; i < traj.controlPostures(); ++i) {
+    json p;
+    for (int j = 0; j < m.nj(); ++j) p[m.joints[j].name] = traj.control()(i, j);
+    postures.push_back(p);
+  }
+  return {{"problem", obj.problem().path},
+          {"robot", m.name},
+          {"feasible", terms.feasible},
+          {"objective", terms.objective},
+          {"terms", termsToJson(terms)},
+          {"t_m", traj.duration()},
+          {"gene", std::vector<double>(gene.data(), gene.data() + gene.size())},
+          {"control_postures", postures}};
+}
+
+// result.json, history.csv (when given) and the final gene's best_trajectory.csv, each atomically.
+void writeRunFolder(const MotionObjective& obj, const std::string& dir_name, const VecX& gene, const json& result,
+                    const std::vector<GenerationRecord>* history) {
+  const std::filesystem::path dir(dir_name);
+  std::filesystem::create_directories(dir);
+  auto d = obj.makeRolloutData();
+  Recording rec(obj.model());
+  obj.evaluate(gene, *d, &rec);
+  rec.write((dir / "best_trajectory.csv").string());
+  if (history) writeFileAtomically((dir / "history.csv").string(), historyCsv(*history));
+  writeFileAtomically((dir / "result.json").string(), result.dump(2) + "\n");
+}
+
 }  // namespace
 
 PlanResult plan(const MotionObjective& obj, const PlanOptions& options) {
@@ -120,37 +177,31 @@ PlanResult plan(const MotionObjective& obj, const PlanOptions& options) {
   result.threads = pool.size();
   result.search = minimize(obj.dim(), batch, so);
   result.best_gene = result.search.best_x;
+  result.best = obj.evaluate(result.best_gene, *data[0]);
+  result.stage1_best = result.best;
 
-  Recording rec(obj.model());
-  result.best = obj.evaluate(result.best_gene, *data[0], &rec);
+  if (options.refine) {
+    std::vector<VecX> seeds;
+    for (const auto& e : result.search.elite)
+      if (static_cast<int>(seeds.size()) < options.refine_seeds) seeds.push_back(e.x);
+    if (seeds.empty()) seeds.push_back(result.best_gene);
+    RefineOptions ro = options.refine_options;
+    ro.threads = options.threads;
+    ro.progress = options.progress;
+    result.stage2 = refine(obj, seeds, ro);
+    if (result.stage2->best_terms.objective < result.best.objective) {
+      result.best_gene = result.stage2->best_gene;
+      result.best = result.stage2->best_terms;
+    }
+  }
 
   if (!options.out_dir.empty()) {
-    const std::filesystem::path dir(options.out_dir);
-    rec.write((dir / "best_trajectory.csv").string());
-    writeFileAtomically((dir / "history.csv").string(), historyCsv(result.search.history));
-
-    const PostureTrajectory traj = obj.trajectory(result.best_gene);
-    const Model& m = obj.model();
-    json postures = json::array();
-    for (int i = 0; i < traj.controlPostures(); ++i) {
-      json p;
-      for (int j = 0; j < m.nj(); ++j) p[m.joints[j].name] = traj.control()(i, j);
-      postures.push_back(p);
-    }
+    json j = runJson(obj, result.best_gene, result.best);
     const SearchSummary& s = result.search;
-    json j;
-    j["problem"] = obj.problem().path;
-    j["robot"] = m.name;
     j["algorithm"] = s.algorithm;
     j["seed"] = so.seed;
     j["threads"] = result.threads;
     j["population"] = so.population;
-    j["feasible"] = result.best.feasible;
-    j["objective"] = result.best.objective;
-    j["terms"] = termsToJson(result.best);
-    j["t_m"] = traj.duration();
-    j["gene"] = std::vector<double>(result.best_gene.data(), result.best_gene.data() + result.best_gene.size());
-    j["control_postures"] = postures;
     j["rollouts"] = s.rollouts;
     j["generations"] = s.generations;
     j["wall_seconds"] = s.wall_seconds;
@@ -158,9 +209,58 @@ PlanResult plan(const MotionObjective& obj, const PlanOptions& options) {
     j["first_feasible_rollouts"] = s.first_feasible_rollouts;
     j["first_feasible_seconds"] = s.first_feasible_seconds;
     j["resumed"] = s.resumed;
-    writeFileAtomically((dir / "result.json").string(), j.dump(2) + "\n");
+    j["elite"] = json::array();
+    for (const auto& e : s.elite)
+      j["elite"].push_back({{"objective", e.f}, {"feasible", e.feasible},
+                            {"gene", std::vector<double>(e.x.data(), e.x.data() + e.x.size())}});
+    j["stage1"] = {{"objective", result.stage1_best.objective}, {"feasible", result.stage1_best.feasible}};
+    if (result.stage2) j["stage2"] = stage2Json(*result.stage2);
+    writeRunFolder(obj, options.out_dir, result.best_gene, j, &result.search.history);
   }
   return result;
+}
+
+std::vector<VecX> eliteGenesOf(const std::string& run_dir, int count) {
+  const std::string path = (std::filesystem::path(run_dir) / "result.json").string();
+  std::ifstream in(path);
+  if (!in) throw Error(path, 0, "", "cannot open file (is this a planning run's folder?)");
+  std::vector<VecX> genes;
+  try {
+    const json j = json::parse(in);
+    if (j.contains("elite"))
+      for (const auto& e : j.at("elite")) {
+        if (static_cast<int>(genes.size()) >= count) break;
+        const auto g = e.at("gene").get<std::vector<double>>();
+        genes.push_back(Eigen::Map<const VecX>(g.data(), static_cast<Eigen::Index>(g.size())));
+      }
+    if (genes.empty()) {
+      const auto g = j.at("gene").get<std::vector<double>>();
+      genes.push_back(Eigen::Map<const VecX>(g.data(), static_cast<Eigen::Index>(g.size())));
+    }
+  } catch (const json::exception& e) {
+    throw Error(path, 0, "", std::string("not a planning result: ") + e.what());
+  }
+  return genes;
+}
+
+RefineResult refineRun(const MotionObjective& obj, const std::string& run_dir, const std::string& out_dir, int seeds,
+                       const RefineOptions& options) {
+  const std::vector<VecX> genes = eliteGenesOf(run_dir, seeds);
+  for (const VecX& g : genes)
+    if (g.size() != obj.dim())
+      throw Error((std::filesystem::path(run_dir) / "result.json").string(), 0, "gene",
+                  "has " + std::to_string(g.size()) + " values but the problem has " + std::to_string(obj.dim()) +
+                      " genes: the run was made for another problem");
+  const RefineResult r = refine(obj, genes, options);
+  if (!out_dir.empty()) {
+    json j = runJson(obj, r.best_gene, r.best_terms);
+    j["source_run"] = run_dir;
+    j["stage1"] = {{"objective", r.seeds.front().exact_before.objective},
+                   {"feasible", r.seeds.front().exact_before.feasible}};
+    j["stage2"] = stage2Json(r);
+    writeRunFolder(obj, out_dir, r.best_gene, j, nullptr);
+  }
+  return r;
 }
 
 }  // namespace simplan

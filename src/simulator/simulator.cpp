@@ -12,6 +12,7 @@ namespace simplan {
 std::string SimOptions::validate() const {
   if (!(dt > 0) || !std::isfinite(dt)) return "dt must be positive";
   if (self_collision_every < 0) return "self_collision_every must be >= 0";
+  if (!(contact_smoothing >= 0) || !std::isfinite(contact_smoothing)) return "contact_smoothing must be >= 0";
   return "";
 }
 
@@ -160,8 +161,19 @@ inline ChunkArray planeDepths(const double* x, const double* y, const double* z,
   return depth;
 }
 
+// Smooth: the smoothed contact law of SimOptions::contact_smoothing (stage 2's gradients), which
+// also acts on vertices up to kSmoothReach smoothing lengths above a surface.
+constexpr double kSmoothReach = 8;  // softplus(-8) = 3e-4 of kp eps: the force there is negligible
+
+inline double softplus(double z) { return z > 30 ? z : std::log1p(std::exp(z)); }
+inline double sigmoid(double z) { return 1 / (1 + std::exp(-z)); }
+
+template <bool Smooth>
 void contactForces(const Simulator& sim, SimData& d) {
   const Model& m = sim.model();
+  const double eps = sim.options().contact_smoothing;
+  // The smooth law reaches `lift` above the surfaces: every test below runs on depths raised by it.
+  const double lift = Smooth ? kSmoothReach * eps : 0.0;
   const Environment& env = sim.environment();
   const bool drag = sim.options().anchor == AnchorMode::Drag;
   const std::vector<char>& env_vertex = sim.envCollisionVertex();
@@ -172,6 +184,7 @@ void contactForces(const Simulator& sim, SimData& d) {
   const std::vector<Simulator::Box>& body_box = sim.bodyBoxes();
   Sensors& s = d.sensors;
   s.touching = s.sticking = s.sliding = s.env_collisions = 0;
+  s.env_collision_depth = 0;
   Vec3 foot_force[2] = {Vec3::Zero(), Vec3::Zero()}, foot_moment[2] = {Vec3::Zero(), Vec3::Zero()};
 
   const double dt = sim.options().dt;
@@ -187,10 +200,10 @@ void contactForces(const Simulator& sim, SimData& d) {
     // plane: n.(R v + p) = (R^T n).v + n.p.
     for (size_t k = 0; k < np; ++k) {
       plane_n[k] = X.R.transpose() * env.planes[k].normal;
-      plane_o[k] = env.planes[k].offset - env.planes[k].normal.dot(X.p);
+      plane_o[k] = env.planes[k].offset - env.planes[k].normal.dot(X.p) + lift;
     }
     if (!boxBelowPlanes(body_box[b], plane_n.data(), plane_o.data(), np) &&
-        !(!env.boxes.empty() && sphereNearBoxes(env, X * body.jbound_center, body.bound.radius))) {
+        !(!env.boxes.empty() && sphereNearBoxes(env, X * body.jbound_center, body.bound.radius + lift))) {
       if (d.body_touching[b]) {
         std::fill(d.anchored.begin() + body.vertex_begin, d.anchored.begin() + body.vertex_end, 0);
         std::fill(d.cluster_touching.begin() + body.cluster_begin,
@@ -213,7 +226,7 @@ void contactForces(const Simulator& sim, SimData& d) {
     for (int ci = body.cluster_begin; ci < body.cluster_end; ++ci) {
       const VertexCluster& cl = m.clusters[ci];
       const bool near_plane = boxBelowPlanes(cluster_box[ci], plane_n.data(), plane_o.data(), np);
-      const bool near_box = !env.boxes.empty() && sphereNearBoxes(env, X * cl.jcenter, cl.radius);
+      const bool near_box = !env.boxes.empty() && sphereNearBoxes(env, X * cl.jcenter, cl.radius + lift);
       if (!near_plane && !near_box) {
         if (d.cluster_touching[ci]) {
           std::fill(d.anchored.begin() + cl.begin, d.anchored.begin() + cl.end, 0);
@@ -243,8 +256,8 @@ void contactForces(const Simulator& sim, SimData& d) {
           const Vec3 x = X * m.jvertices[i];
           // Against a single plane (flat ground), the rejection test has computed the depth already.
           Vec3 n = env.planes.empty() ? Vec3::Zero() : env.planes[0].normal;
-          const double depth = near_box || np > 1 ? penetration(env, x, n) : plane_depth[k];
-          if (depth <= 0) {
+          const double depth = near_box || np > 1 ? penetration(env, x, n) : plane_depth[k] - lift;
+          if (depth <= -lift) {
             d.anchored[i] = 0;
             continue;
           }
@@ -253,11 +266,62 @@ void contactForces(const Simulator& sim, SimData& d) {
             C.setZero();
           }
           cluster_any = true;
-          ++s.touching;
-          s.env_collisions += env_vertex[i];
           const ContactParams& cp = m.contact_groups[m.vertex_group[i]].params;
           const Vec3 vel = vo + w.cross(x);
           const double vn = n.dot(vel);
+          if constexpr (Smooth) {
+            // Softplus penetration and force (never pulling), the damper gated by a sigmoid of the
+            // depth, a smooth friction cap, and the anchor dragged continuously so that the spring
+            // carries the capped force: smooth in the state, and the exact law as eps -> 0 (with
+            // AnchorMode::Drag).
+            // fn = gate(d) s softplus((kp eps softplus(d / eps) - kd vn) / s), s = kp eps: the exact
+            // max(0, kp d - kd vn) smoothed, and gone where the gate is (well above the surface).
+            const double zd = depth / eps, gate = sigmoid(zd);
+            const double fscale = std::max(cp.kp * eps, 1e-12);
+            const double fraw = cp.kp * eps * softplus(zd) - cp.kd * vn;
+            const double fn = gate * fscale * softplus(fraw / fscale), dfn = sigmoid(fraw / fscale);
+            if (depth > 0) ++s.touching, s.env_collisions += env_vertex[i];
+            if (env_vertex[i]) s.env_collision_depth += eps * softplus(zd);
+            if (!d.anchored[i]) {
+              d.anchor[i] = x;
+              d.anchored[i] = 1;
+            }
+            Vec3 stretch = x - d.anchor[i];
+            stretch -= n.dot(stretch) * n;
+            const Vec3 ft_raw = -cp.kp_h * stretch - cp.kd_h * (vel - vn * n);
+            const double cap = cp.mu * fn, mag = ft_raw.norm();
+            Vec3 ft = Vec3::Zero();
+            double a = 0;
+            if (cap > 1e-12 && mag > 0) {
+              // |ft| = cap smin(x, 1) with x = |ft_raw| / cap, smin(x, 1) = x - delta softplus((x - 1) / delta):
+              // min(x, 1) smoothed over an anchor stretch of eps (delta = eps kp_h / cap).
+              const double x = mag / cap, delta = std::max(eps * cp.kp_h / cap, 1e-9);
+              const double slip = sigmoid((x - 1) / delta);
+              ft = ft_raw * (cap * (x - delta * softplus((x - 1) / delta)) / mag);
+              a = cp.kd_h * (1 - slip);  // d|ft|/d|ft_raw| times the damper
+              if (depth > 0) ++(slip > 0.5 ? s.sliding : s.sticking);
+            }
+            d.anchor[i] = cp.kp_h > 0 ? Vec3(x + ft / cp.kp_h) : x;
+            const Vec3 f = fn * n + ft;
+            const double bn = cp.kd * gate * dfn - a;  // the normal damper beyond the isotropic a
+            if (a != 0) {
+              a0 += a;
+              a1 += a * x;
+              a2.noalias() += (a * x) * x.transpose();
+            }
+            if (bn != 0) {
+              Vec6 g;
+              g.head<3>() = x.cross(n);
+              g.tail<3>() = n;
+              C.noalias() += (bn * g) * g.transpose();
+            }
+            wrench.head<3>() += x.cross(f);
+            wrench.tail<3>() += f;
+            continue;
+          }
+          ++s.touching;
+          s.env_collisions += env_vertex[i];
+          if (env_vertex[i]) s.env_collision_depth += depth;
           const double fn = std::max(0.0, cp.kp * depth - cp.kd * vn);  // never pulls
           Vec3 f = fn * n;
           double a = 0, bn = fn > 0 ? cp.kd : 0.0;
@@ -357,13 +421,15 @@ void step(const Simulator& sim, SimData& d, const VecX& q_desired) {
   Data& dyn = d.dyn;
 
   detail::velocityKinematics(m, dyn, d.q, d.v);
-  contactForces(sim, d);
+  if (sim.options().contact_smoothing > 0) contactForces<true>(sim, d);
+  else contactForces<false>(sim, d);
 
   // PD servos; implicit in the new velocity unless the torque saturates.
   Sensors& s = d.sensors;
   s.clamped = 0;
   d.tau.setZero();
   const bool implicit = sim.options().implicit_pd;
+  const bool smooth = sim.options().contact_smoothing > 0;
   for (int j = 0; j < m.nj(); ++j) {
     const Joint& jt = m.joints[j];
     double target = q_desired[j];
@@ -372,7 +438,15 @@ void step(const Simulator& sim, SimData& d, const VecX& q_desired) {
     const double kd = implicit ? jt.kd + dt * jt.kp : jt.kd;
     double servo = jt.kp * (target - qj) - kd * vj;
     double diag = implicit ? dt * kd : 0.0;
-    if (std::abs(servo) > jt.effort_limit) {
+    if (smooth && std::isfinite(jt.effort_limit)) {
+      // The effort clamp as a smooth minimum of |servo| and the limit over 5% of the limit; its slope
+      // scales the implicit term as the clamp's 0 or 1 does below.
+      const double lim = jt.effort_limit, band = 0.05 * lim, a = std::abs(servo);
+      const double slope = 1 - sigmoid((a - lim) / band);
+      servo = std::copysign(a - band * softplus((a - lim) / band), servo);
+      diag *= slope;
+      if (slope < 0.5) ++s.clamped;
+    } else if (std::abs(servo) > jt.effort_limit) {
       servo = std::copysign(jt.effort_limit, servo);
       diag = 0.0;
       ++s.clamped;

@@ -1,0 +1,43 @@
+// simplan refine: stage 2 (Ipopt on smoothed rollouts) on the best genes of a planning run.
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+#include <nlohmann/json.hpp>
+
+#include "cli/commands.hpp"
+#include "simplan/error.hpp"
+#include "simplan/planner.hpp"
+#include "simplan/problem.hpp"
+
+namespace simplan::cli {
+
+int runRefine(const RefineArgs& args) {
+  std::string problem_path = args.problem;
+  if (problem_path.empty()) {
+    const std::string path = (std::filesystem::path(args.run_dir) / "result.json").string();
+    std::ifstream in(path);
+    if (!in) throw Error(path, 0, "", "cannot open file (is this a planning run's folder?)");
+    try {
+      problem_path = nlohmann::json::parse(in).at("problem").get<std::string>();
+    } catch (const nlohmann::json::exception& e) {
+      throw Error(path, 0, "problem", std::string("not a planning result: ") + e.what());
+    }
+  }
+  const Model model = loadRobot(robotPathOf(problem_path), {});
+  const Problem problem = readProblem(problem_path, model);
+  const MotionObjective objective(model, problem);
+  RefineOptions o = refineOptionsOf(problem);
+  o.threads = args.threads;
+  o.progress = !args.quiet;
+  const int seeds = args.seeds >= 0 ? args.seeds : problem.refine.seeds;
+  const RefineResult r = refineRun(objective, args.run_dir, args.out, seeds, o);
+  const auto& first = r.seeds.front();
+  std::cout << "stage 1 best " << first.exact_before.objective << " ("
+            << (first.exact_before.feasible ? "feasible" : "infeasible") << "), after Ipopt " << r.best_terms.objective
+            << " (" << (r.best_terms.feasible ? "feasible" : "infeasible") << "), " << r.rollouts << " rollouts in "
+            << r.wall_seconds << " s\nwrote " << args.out << "/result.json, best_trajectory.csv\n";
+  return 0;
+}
+
+}  // namespace simplan::cli
