@@ -106,7 +106,7 @@ namespace simplan::cli {
 
 struct BenchRolloutsArgs {
   std::string problem;
-  int genes = 64;     // random genes per measurement (the same set for every thread count)
+  int genes = 256;    // random genes per measurement (the same set for every thread count)
   int repeats = 3;
   int threads = 0;    // compared with 1; 0: all cores
   bool json = false;
