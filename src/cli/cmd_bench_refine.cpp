@@ -13,10 +13,7 @@
 namespace simplan::cli {
 
 int runBenchRefine(const BenchRefineArgs& args) {
-  std::vector<std::string> problems = args.problems;
-  if (problems.empty())
-    for (const char* p : {"sit_down", "stand_up", "rotate_on_knees"})
-      problems.push_back(std::string(SIMPLAN_SOURCE_DIR) + "/problems/" + p + ".yaml");
+  const std::vector<std::string> problems = args.problems.empty() ? kneeProblems() : args.problems;
   const std::string out = args.out.empty() ? (std::filesystem::temp_directory_path() / "simplan-bench-refine").string() : args.out;
   nlohmann::json all = nlohmann::json::array();
   std::printf("%-18s %4s | %-24s | %-24s | %s\n", "problem", "seed", "stage 1 alone", "stage 1 + Ipopt", "improvement");

@@ -26,10 +26,7 @@ double median(std::vector<double> v) {
 }  // namespace
 
 int runBenchSearch(const BenchSearchArgs& args) {
-  std::vector<std::string> problems = args.problems;
-  if (problems.empty())
-    for (const char* p : {"sit_down", "stand_up", "rotate_on_knees"})
-      problems.push_back(std::string(SIMPLAN_SOURCE_DIR) + "/problems/" + p + ".yaml");
+  const std::vector<std::string> problems = args.problems.empty() ? kneeProblems() : args.problems;
   const std::string out = args.out.empty() ? (std::filesystem::temp_directory_path() / "simplan-bench-search").string() : args.out;
 
   nlohmann::json all = nlohmann::json::array();

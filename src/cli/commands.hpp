@@ -17,6 +17,9 @@ struct RobotArgs {
   LoadOptions options() const;
 };
 
+// The three bundled knee-contact problems (problems/*.yaml), the benchmarks' default.
+std::vector<std::string> kneeProblems();
+
 struct InfoArgs {
   RobotArgs robot;
   bool json = false;

@@ -10,4 +10,11 @@ LoadOptions RobotArgs::options() const {
   return o;
 }
 
+std::vector<std::string> kneeProblems() {
+  std::vector<std::string> out;
+  for (const char* p : {"sit_down", "stand_up", "rotate_on_knees"})
+    out.push_back(std::string(SIMPLAN_SOURCE_DIR) + "/problems/" + p + ".yaml");
+  return out;
+}
+
 }  // namespace simplan::cli
