@@ -6,6 +6,9 @@
 #include <iomanip>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#ifdef __linux__
+#include <sched.h>
+#endif
 
 #include "cli/commands.hpp"
 #include "simplan/mujoco_robot.hpp"
@@ -27,6 +30,23 @@ VecX toppleStart(const Model& m, double tilt) {
   return configurationOnGround(m, it != m.postures.end() ? it->second : VecX(VecX::Zero(m.nj())), tilt);
 }
 
+// Keeps the timed runs on the CPU they start on. Unpinned on these 2-core virtual machines, the
+// scheduler moves a run between the cores now and then, and the medians of repeated runs of the
+// same binary spread by 30% (320k to 460k steps/s on biped12); pinned, they agree within 2%.
+// Returns the CPU, or -1 where pinning is unavailable.
+int pinToCurrentCpu() {
+#ifdef __linux__
+  const int cpu = sched_getcpu();
+  if (cpu < 0) return -1;
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  CPU_SET(cpu, &set);
+  return sched_setaffinity(0, sizeof(set), &set) == 0 ? cpu : -1;
+#else
+  return -1;
+#endif
+}
+
 }  // namespace
 
 int runBenchSim(const BenchSimArgs& args) {
@@ -42,6 +62,7 @@ int runBenchSim(const BenchSimArgs& args) {
   std::unique_ptr<MujocoRobot> mj;
   if (args.vs_mujoco) mj = std::make_unique<MujocoRobot>(model);
 
+  const int cpu = pinToCurrentCpu();
   std::vector<double> ours, theirs;
   double touching_sum = 0, mj_contacts = 0;
   Vec3 our_end = Vec3::Zero(), mj_end = Vec3::Zero();
@@ -78,6 +99,7 @@ int runBenchSim(const BenchSimArgs& args) {
     j["vertices"] = model.nvertex();
     j["steps"] = args.steps;
     j["repeats"] = args.repeats;
+    j["cpu"] = cpu;
     j["steps_per_s"] = rate;
     j["mean_touching_vertices"] = touching_sum / args.steps;
     j["mujoco_steps_per_s"] = mj ? nlohmann::ordered_json(mj_rate) : nlohmann::ordered_json(nullptr);
@@ -90,7 +112,8 @@ int runBenchSim(const BenchSimArgs& args) {
   }
   std::cout << std::fixed << std::setprecision(0) << "robot " << model.name << ": " << model.nj() << " DoF, "
             << model.nvertex() << " vertices; topple from standing (tilt " << std::setprecision(2) << args.tilt
-            << " rad), " << args.steps << " steps of 1 ms, median of " << args.repeats << "\n"
+            << " rad), " << args.steps << " steps of 1 ms, median of " << args.repeats
+            << (cpu >= 0 ? ", pinned to CPU " + std::to_string(cpu) : std::string(", not pinned")) << "\n"
             << std::setprecision(0) << "  simplan " << rate << " steps/s, " << std::setprecision(1)
             << touching_sum / args.steps << " vertices touching on average, root ends at z = "
             << std::setprecision(3) << our_end.z() << " m\n";
