@@ -258,6 +258,17 @@ objective:
   }
   EXPECT_GE(t.penalty, 1e6 * t.P_t);
   EXPECT_FALSE(t.feasible);
+  {
+    // Stopped mid-fall: P_r is the distance and rotation where it stopped, without the rest-speed
+    // barriers (which would be large here).
+    const Pose root = rootPose(d->q);
+    const Vec3 dp = (root.p - Vec3(0, 0, 0.9)).cwiseAbs();
+    const Vec3 dr = rotationVector(Eigen::AngleAxisd(0.4, Vec3::UnitY()).toRotationMatrix().transpose() * root.R).cwiseAbs();
+    double expect = 0;
+    for (int i = 0; i < 3; ++i) expect += B(dp[i], 0.1, 5) + B(dr[i], 0.2, 0.9);
+    EXPECT_NEAR(t.P_r, expect, 1e-9 * std::max(1.0, expect));
+    EXPECT_GT(B(t.root_speed, p.objective.rest_speed.soft, p.objective.rest_speed.hard), 1.0);  // it was falling
+  }
   // The recording holds the start of every step taken, each of which passed the check; the state the
   // last step reached did not. Start and goal have the same rotation, so the path's reference is it.
   const Csv c = readCsv(rec);

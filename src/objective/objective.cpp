@@ -274,8 +274,12 @@ RolloutTerms MotionObjective::evaluate(const PostureTrajectory& traj, SimData& d
   r.inv_score = op.w_t * r.duration + r.torque_term + r.velocity_term;
   r.P_t = std::max(0.0, r.total_time - r.simulated_time);
   if (op.stop_penalty_fraction) r.P_t /= r.total_time;
-  r.P_r = barrierSum(dp, op.root_position) + barrierSum(dr, op.root_rotation) + barrier(r.root_speed, op.rest_speed) +
-          barrier(r.root_angular_speed, op.rest_angular_speed);
+  r.P_r = barrierSum(dp, op.root_position) + barrierSum(dr, op.root_rotation);
+  // The end speeds judge whether a finished motion came to rest. A rollout stopped at a hard limit is
+  // mid-fall by construction, and P_t already charges it; its speed there (metres per second, a
+  // barrier of several hundred) would otherwise outweigh everything else and rank failed motions by
+  // how fast they were falling when they stopped.
+  if (r.completed) r.P_r += barrier(r.root_speed, op.rest_speed) + barrier(r.root_angular_speed, op.rest_angular_speed);
   r.P_f = pf;
   r.P_e = pe;
   r.P_c = pc;
