@@ -44,6 +44,10 @@ objective:
   joint_velocity: {soft: 3.1416, hard: 6.2832}
   collision_hard: 100
   accumulation: worst
+  # P_t as the fraction of the motion not run, not the reference's time not run: with the time, a
+  # rollout that stops at a hard limit costs least when the motion is short, and before any rollout
+  # survives the contact impacts the search converges on the most violent drops (docs/objective.md).
+  stop_penalty: fraction
 
 search:
   algorithm: paper-ea
