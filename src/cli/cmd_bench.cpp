@@ -32,7 +32,8 @@ VecX toppleStart(const Model& m, double tilt) {
 
 // Keeps the timed runs on the CPU they start on. Unpinned on these 2-core virtual machines, the
 // scheduler moves a run between the cores now and then, and the medians of repeated runs of the
-// same binary spread by 30% (320k to 460k steps/s on biped12); pinned, they agree within 2%.
+// same binary spread by 30% (320k to 460k steps/s on biped12); pinned back to back, they agreed
+// within 3% (439k to 463k). Runs minutes apart can still differ more with the shared host's load.
 // Returns the CPU, or -1 where pinning is unavailable.
 int pinToCurrentCpu() {
 #ifdef __linux__
