@@ -118,7 +118,5 @@ GeneMap buildGeneMap(const Model& model, const Problem& problem);
 
 // The root pose of q (floating base).
 Pose rootPose(const VecX& q);
-// Rotation vector of R (axis * angle, angle in [0, pi]).
-Vec3 rotationVector(const Mat3& R);
 
 }  // namespace simplan

@@ -50,9 +50,8 @@ class TrajectoryPoses {
   int root_col_[6] = {-1, -1, -1, -1, -1, -1};
 };
 
-// Rotation vector (axis * angle) to a rotation matrix, and a rotation matrix to roll, pitch, yaw
-// (R = Rz(yaw) Ry(pitch) Rx(roll)), the attitude angles the reference's Fig. 6 and 10 plot.
-Mat3 rotationFromVector(const Vec3& r);
+// A rotation matrix to roll, pitch, yaw (R = Rz(yaw) Ry(pitch) Rx(roll)), the attitude angles the
+// reference's Fig. 6 and 10 plot.
 Vec3 rollPitchYaw(const Mat3& R);
 
 }  // namespace simplan

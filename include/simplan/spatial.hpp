@@ -56,6 +56,19 @@ inline Mat6 spatialInertia(double m, const Vec3& c, const Mat3& Ic) {
   return I;
 }
 
+// The exponential map, rotation vector (axis * angle) to rotation matrix, and its inverse (angle in
+// [0, pi]).
+inline Mat3 rotationFromVector(const Vec3& r) {
+  const double angle = r.norm();
+  if (angle < 1e-300) return Mat3::Identity();
+  return Eigen::AngleAxisd(angle, r / angle).toRotationMatrix();
+}
+
+inline Vec3 rotationVector(const Mat3& R) {
+  const Eigen::AngleAxisd aa(R);
+  return aa.angle() * aa.axis();
+}
+
 // A rigid transform: x_parent = R * x_child + p.
 struct Pose {
   Mat3 R = Mat3::Identity();

@@ -9,12 +9,6 @@ Vec3 toVec3(const YamlReader& r, const YAML::Node& n, const std::string& key) {
   return Vec3(r.toDouble(n[0], key), r.toDouble(n[1], key), r.toDouble(n[2], key));
 }
 
-Mat3 rotationFromVector(const Vec3& r) {
-  const double a = r.norm();
-  if (a < 1e-15) return Mat3::Identity();
-  return Eigen::AngleAxisd(a, r / a).toRotationMatrix();
-}
-
 void readEnvironment(const YamlReader& r, const YAML::Node& n, Environment& env) {
   r.checkKeys(n, "environment", {"planes", "boxes"});
   env.planes.clear();

@@ -9,7 +9,6 @@
 namespace simplan::config {
 
 Vec3 toVec3(const YamlReader& r, const YAML::Node& n, const std::string& key);
-Mat3 rotationFromVector(const Vec3& r);
 // Reads the section into env: its planes replace env's (none without a planes key), its boxes are added.
 void readEnvironment(const YamlReader& r, const YAML::Node& n, Environment& env);
 

@@ -13,7 +13,6 @@ namespace {
 
 using config::YamlReader;
 using config::readEnvironment;
-using config::rotationFromVector;
 using config::toVec3;
 
 double positive(const YamlReader& r, const YAML::Node& n, const std::string& key) {

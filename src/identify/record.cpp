@@ -12,17 +12,6 @@ namespace simplan {
 
 namespace {
 
-Mat3 expMap(const Vec3& r) {
-  const double a = r.norm();
-  if (a < 1e-15) return Mat3::Identity();
-  return Eigen::AngleAxisd(a, r / a).toRotationMatrix();
-}
-
-Vec3 logMap(const Mat3& R) {
-  const Eigen::AngleAxisd aa(R);
-  return aa.angle() * aa.axis();
-}
-
 int imuFrameOf(const Model& m, const ExperimentLog& log) {
   const int f = m.frameIndex(log.imu_frame.empty() ? m.bodies[0].name : log.imu_frame);
   if (f < 0) throw Error(log.sidecar_path, 0, "sensors.imu", "no link named '" + log.imu_frame + "'");
@@ -38,7 +27,7 @@ void predictChannels(const Model& m, int imu_frame, const Calibration& c, const 
   if (m.floating_base) {
     const Eigen::Quaterniond quat(q[6], q[3], q[4], q[5]);
     const Mat3& P = m.frames[imu_frame].placement.R;  // the root body's frame is the root frame
-    const Vec3 r = logMap(quat.normalized().toRotationMatrix() * P * expMap(c.bias.segment<3>(a)));
+    const Vec3 r = rotationVector(quat.normalized().toRotationMatrix() * P * rotationFromVector(c.bias.segment<3>(a)));
     const Vec3 w = P.transpose() * v.segment<3>(3);
     for (int k = 0; k < 3; ++k) out[a + k] = r[k], out[g + k] = w[k] + c.bias[g + k];
   } else {
@@ -70,8 +59,8 @@ bool predictLog(const Simulator& sim, const ExperimentLog& log, const Calibratio
     for (int j = 0; j < m.nj(); ++j) q0[m.joints[j].q_index] = log.measured(0, j) - c.joint_offset[j];
     if (m.floating_base) {
       const int a = Channels::attitude(m);
-      const Mat3 R_imu = expMap(log.measured.row(0).segment<3>(a).transpose());
-      const Mat3 R_root = R_imu * expMap(c.bias.segment<3>(a)).transpose() * m.frames[imu].placement.R.transpose();
+      const Mat3 R_imu = rotationFromVector(log.measured.row(0).segment<3>(a).transpose());
+      const Mat3 R_root = R_imu * rotationFromVector(c.bias.segment<3>(a)).transpose() * m.frames[imu].placement.R.transpose();
       q0.segment<4>(3) = Eigen::Quaterniond(R_root).coeffs();
       q0[2] = groundedRootHeight(m, q0);
     }
@@ -105,7 +94,7 @@ void channelResiduals(const Model& m, const MatX& pred, const MatX& meas, int ro
   // vector's wrap at pi.
   const Vec3 rp = pred.row(row).segment<3>(a).transpose(), rm = meas.row(row).segment<3>(a).transpose();
   if (rp.allFinite() && rm.allFinite()) {
-    const Vec3 d = logMap(expMap(rm).transpose() * expMap(rp));
+    const Vec3 d = rotationVector(rotationFromVector(rm).transpose() * rotationFromVector(rp));
     for (int k = 0; k < 3; ++k) out[a + k] = d[k];
   }
 }
@@ -168,7 +157,7 @@ ExperimentLog recordExperiment(const Model& model, const ParameterSet& set, cons
     if (log.present[a]) {
       Vec3 n;
       for (int k = 0; k < 3; ++k) n[k] = noise.imu_attitude * normal(rng);
-      const Vec3 rv = logMap(expMap(pred.row(r).segment<3>(a).transpose()) * expMap(n));
+      const Vec3 rv = rotationVector(rotationFromVector(pred.row(r).segment<3>(a).transpose()) * rotationFromVector(n));
       for (int k = 0; k < 3; ++k) log.measured(r, a + k) = rv[k];
     }
   }

@@ -15,11 +15,6 @@ Pose rootPose(const VecX& q) {
   return Pose(quat.normalized().toRotationMatrix(), q.head<3>());
 }
 
-Vec3 rotationVector(const Mat3& R) {
-  const Eigen::AngleAxisd aa(R);
-  return aa.angle() * aa.axis();
-}
-
 GeneMap buildGeneMap(const Model& m, const Problem& p) {
   const SearchSpace& sp = p.space;
   GeneMap g;

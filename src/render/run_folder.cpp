@@ -142,12 +142,6 @@ VecX TrajectoryPoses::configuration(size_t row) const {
   return q;
 }
 
-Mat3 rotationFromVector(const Vec3& r) {
-  const double angle = r.norm();
-  if (angle < 1e-300) return Mat3::Identity();
-  return Eigen::AngleAxisd(angle, r / angle).toRotationMatrix();
-}
-
 Vec3 rollPitchYaw(const Mat3& R) {
   // Clamped: rounding can push |R(2,0)| a hair past 1 at pitch +-90 degrees.
   const double s = std::max(-1.0, std::min(1.0, -R(2, 0)));
