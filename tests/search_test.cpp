@@ -167,6 +167,32 @@ TEST(ThreadPool, RunsEveryIndexOnceAndRethrows) {
   }
 }
 
+// Alternating with parallelFor, so that a worker waking late (after the caller has finished a
+// parallelFor alone) is exercised: each worker must still run each forEachWorker call exactly once,
+// on its own thread, worker 0 on the caller's.
+TEST(ThreadPool, ForEachWorkerRunsOnceOnEveryThread) {
+  for (int threads : {1, 2, 3}) {
+    ThreadPool pool(threads);
+    for (int round = 0; round < 200; ++round) {
+      std::vector<int> calls(threads, 0);
+      std::vector<std::thread::id> ids(threads);
+      pool.forEachWorker([&](int w) {
+        ++calls[w];
+        ids[w] = std::this_thread::get_id();
+      });
+      for (int c : calls) ASSERT_EQ(c, 1) << "threads " << threads << ", round " << round;
+      EXPECT_EQ(ids[0], std::this_thread::get_id());
+      for (int a = 0; a < threads; ++a)
+        for (int b = a + 1; b < threads; ++b) EXPECT_NE(ids[a], ids[b]);
+      pool.parallelFor(1, [](int, int) {});
+    }
+    const auto made = perWorker(pool, [] { return std::make_unique<std::thread::id>(std::this_thread::get_id()); });
+    ASSERT_EQ(static_cast<int>(made.size()), threads);
+    EXPECT_EQ(*made[0], std::this_thread::get_id());
+    EXPECT_THROW(pool.forEachWorker([&](int w) { if (w == threads - 1) throw std::runtime_error("x"); }),
+                 std::runtime_error);
+  }
+}
 // A small knee problem: a short motion, a small population.
 std::string smallProblem(const fs::path& dir) {
   const std::string path = (dir / "small.yaml").string();

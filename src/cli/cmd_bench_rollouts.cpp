@@ -36,8 +36,7 @@ double medianOf(std::vector<double> x) {
 // measures alone the other ranks sleep in their wait.
 int benchRolloutsMpi(const BenchRolloutsArgs& args, const MotionObjective& obj, MpiEvaluator& mpi) {
   ThreadPool one(1), many(args.threads);
-  std::vector<std::unique_ptr<SimData>> data;
-  for (int w = 0; w < many.size(); ++w) data.push_back(obj.makeRolloutData());
+  const auto data = perWorker(many, [&] { return obj.makeRolloutData(); });
   const BatchFunction local = [&](const std::vector<VecX>& x, std::vector<Evaluation>& out) {
     out.assign(x.size(), Evaluation{});
     many.parallelFor(static_cast<int>(x.size()), [&](int i, int w) {
@@ -94,8 +93,8 @@ int runBenchRollouts(const BenchRolloutsArgs& args) {
   const std::vector<VecX> genes = randomGenes(args.genes, obj.dim());
 
   ThreadPool one(1), many(args.threads);
-  std::vector<std::unique_ptr<SimData>> data;
-  for (int w = 0; w < many.size(); ++w) data.push_back(obj.makeRolloutData());
+  // Worker 0 is this thread in both pools, so the 1-thread runs use data[0], built here.
+  const auto data = perWorker(many, [&] { return obj.makeRolloutData(); });
   long steps = 0;
   auto measure = [&](ThreadPool& pool) {
     std::vector<long> s(genes.size());

@@ -19,9 +19,8 @@ namespace {
 // The genes' rollouts on this process's threads, as plan() evaluates them.
 class LocalRollouts {
  public:
-  LocalRollouts(const MotionObjective& obj, int threads) : obj_(obj), pool_(threads) {
-    for (int w = 0; w < pool_.size(); ++w) data_.push_back(obj.makeRolloutData());
-  }
+  LocalRollouts(const MotionObjective& obj, int threads)
+      : obj_(obj), pool_(threads), data_(perWorker(pool_, [&] { return obj.makeRolloutData(); })) {}
   void operator()(const std::vector<VecX>& x, std::vector<Evaluation>& out) {
     out.assign(x.size(), Evaluation{});
     pool_.parallelFor(static_cast<int>(x.size()), [&](int i, int worker) {

@@ -144,8 +144,7 @@ void writeRunFolder(const MotionObjective& obj, const std::string& dir_name, con
 
 PlanResult plan(const MotionObjective& obj, const PlanOptions& options) {
   ThreadPool pool(options.threads);
-  std::vector<std::unique_ptr<SimData>> data;
-  for (int w = 0; w < pool.size(); ++w) data.push_back(obj.makeRolloutData());
+  const auto data = perWorker(pool, [&] { return obj.makeRolloutData(); });
 
   SearchOptions so = options.search;
   if (!options.out_dir.empty()) {

@@ -23,16 +23,15 @@ RefineOptions refineOptionsOf(const Problem& p) {
 RefineResult refine(const MotionObjective& obj, const std::vector<VecX>& seeds, const RefineOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
   ThreadPool pool(o.threads);
-  std::vector<std::unique_ptr<SimData>> smooth, exact;
-  for (int w = 0; w < pool.size(); ++w) smooth.push_back(obj.makeSmoothRolloutData());
-  exact.push_back(obj.makeRolloutData());
+  const auto smooth = perWorker(pool, [&] { return obj.makeSmoothRolloutData(); });
+  const auto exact = obj.makeRolloutData();
   RefineResult result;
 
   for (size_t k = 0; k < seeds.size(); ++k) {
     const auto seed_t0 = std::chrono::steady_clock::now();
     SeedRefinement sr;
     sr.gene_before = sr.gene_after = seeds[k];
-    sr.exact_before = sr.exact_after = obj.evaluate(seeds[k], *exact[0]);
+    sr.exact_before = sr.exact_after = obj.evaluate(seeds[k], *exact);
     sr.smooth_before = sr.smooth_after = obj.evaluateSmooth(seeds[k], *smooth[0]);
     result.rollouts += 2;
     double radius = o.trust_region;
@@ -72,7 +71,7 @@ RefineResult refine(const MotionObjective& obj, const std::vector<VecX>& seeds, 
       rr.status = sr.nlp.status;
       rr.iterations = sr.nlp.iterations;
       rr.smooth_before = sr.smooth_after.objective;
-      const RolloutTerms t = obj.evaluate(sr.nlp.x, *exact[0]);
+      const RolloutTerms t = obj.evaluate(sr.nlp.x, *exact);
       round_rollouts += 1;
       rr.exact_after = t.objective;
       rr.rollouts = round_rollouts;
