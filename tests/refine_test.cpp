@@ -150,6 +150,9 @@ TEST(Refine, ReportsIpoptStatusAndBothSimulatorsBeforeAndAfter) {
     EXPECT_NEAR(rr.radius, i == 0 ? o.trust_region : s.rounds[i - 1].radius / (s.rounds[i - 1].accepted ? 1 : 2), 1e-15);
     if (rr.accepted) reach += rr.radius;
     EXPECT_GT(rr.rollouts, 2 * obj.dim());
+    // The candidate is the best exact point of the round, Ipopt's last one or an earlier iterate.
+    EXPECT_LE(rr.exact_after, rr.exact_final);
+    EXPECT_EQ(rr.from_iterate, rr.exact_after < rr.exact_final);
   }
   EXPECT_LE((s.gene_after - s.gene_before).cwiseAbs().maxCoeff(), reach + 1e-12);
   EXPECT_EQ(s.accepted, s.gene_after != s.gene_before);

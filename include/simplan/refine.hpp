@@ -2,9 +2,10 @@
 // Stage 2: Ipopt refines stage-1 genes over the same parameterization (docs/refine.md). The NLP
 // minimizes 1/S + W_f P_f of a smoothed rollout subject to smooth constraints standing for the
 // other penalty terms (SmoothTerms), with finite-difference derivatives whose stencils run in
-// parallel on the thread pool, in a trust region around the current gene. Every result is simulated
-// again with the exact contact law and scored with the exact objective; it replaces the current gene
-// only if it beats it there, and a rejected step halves the trust region.
+// parallel on the thread pool, in a trust region around the current gene. Every point Ipopt steps to
+// is simulated again with the exact contact law and scored with the exact objective; the best of
+// them replaces the current gene only if it beats it there, and a rejected round halves the trust
+// region.
 #include <vector>
 
 #include "simplan/nlp.hpp"
@@ -27,7 +28,9 @@ struct RefineRound {
   int iterations = 0;
   long rollouts = 0;
   double smooth_before = 0, smooth_after = 0;  // SmoothTerms::objective
-  double exact_after = 0;                      // exact objective of Ipopt's point
+  double exact_final = 0;                      // exact objective of Ipopt's final point
+  double exact_after = 0;                      // exact objective of the round's candidate
+  bool from_iterate = false;                   // the candidate is an earlier iterate, better than the final point
   bool accepted = false;
 };
 

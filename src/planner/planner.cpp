@@ -89,8 +89,8 @@ json stage2Json(const RefineResult& r) {
     for (const RefineRound& rr : s.rounds)
       rounds.push_back({{"radius", rr.radius}, {"ipopt_status", rr.status}, {"iterations", rr.iterations},
                         {"rollouts", rr.rollouts}, {"smoothed_before", rr.smooth_before},
-                        {"smoothed_after", std::isfinite(rr.smooth_after) ? json(rr.smooth_after) : json()}, {"exact_after", rr.exact_after},
-                        {"accepted", rr.accepted}});
+                        {"smoothed_after", std::isfinite(rr.smooth_after) ? json(rr.smooth_after) : json()}, {"exact_final", rr.exact_final},
+                        {"exact_after", rr.exact_after}, {"from_iterate", rr.from_iterate}, {"accepted", rr.accepted}});
     seeds.push_back({{"ipopt_status", s.nlp.status},
                      {"iterations", s.iterations},
                      {"rollouts", s.rollouts},

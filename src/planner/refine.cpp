@@ -24,14 +24,14 @@ RefineResult refine(const MotionObjective& obj, const std::vector<VecX>& seeds, 
   const auto t0 = std::chrono::steady_clock::now();
   ThreadPool pool(o.threads);
   const auto smooth = perWorker(pool, [&] { return obj.makeSmoothRolloutData(); });
-  const auto exact = obj.makeRolloutData();
+  const auto exact = perWorker(pool, [&] { return obj.makeRolloutData(); });
   RefineResult result;
 
   for (size_t k = 0; k < seeds.size(); ++k) {
     const auto seed_t0 = std::chrono::steady_clock::now();
     SeedRefinement sr;
     sr.gene_before = sr.gene_after = seeds[k];
-    sr.exact_before = sr.exact_after = obj.evaluate(seeds[k], *exact);
+    sr.exact_before = sr.exact_after = obj.evaluate(seeds[k], *exact[0]);
     sr.smooth_before = sr.smooth_after = obj.evaluateSmooth(seeds[k], *smooth[0]);
     result.rollouts += 2;
     double radius = o.trust_region;
@@ -51,15 +51,33 @@ RefineResult refine(const MotionObjective& obj, const std::vector<VecX>& seeds, 
       const VecX span = (hi - lo).cwiseMax(1e-12);
       const VecX g_allow = sr.smooth_after.g.cwiseMax(0.0);
       long round_rollouts = 0;
+      // A single point is one of Ipopt's iterates or line-search trials (a stencil comes as 2n): its
+      // exact rollout runs beside the smoothed one, on a thread that would otherwise wait, and the
+      // round's candidate is the best exact point Ipopt visited, not only its last. The smoothed
+      // objective is a stand-in whose minimum need not be the exact one's.
+      VecX probe_best;
+      RolloutTerms probe_best_terms;
+      probe_best_terms.objective = std::numeric_limits<double>::infinity();
       const NlpBatchFunction f = [&](const std::vector<VecX>& y, std::vector<VecX>& out) {
         out.assign(y.size(), VecX());
-        pool.parallelFor(static_cast<int>(y.size()), [&](int i, int w) {
-          const SmoothTerms t = obj.evaluateSmooth(lo + y[i].cwiseProduct(span), *smooth[w]);
+        const int n = static_cast<int>(y.size());
+        RolloutTerms probe;
+        pool.parallelFor(n == 1 ? 2 : n, [&](int i, int w) {
+          const VecX gene = lo + y[i == n ? 0 : i].cwiseProduct(span);
+          if (i == n) {
+            probe = obj.evaluate(gene, *exact[w]);
+            return;
+          }
+          const SmoothTerms t = obj.evaluateSmooth(gene, *smooth[w]);
           out[i].resize(1 + SmoothTerms::kCount);
           out[i][0] = t.objective;
           out[i].tail(SmoothTerms::kCount) = t.g - g_allow;
         });
-        round_rollouts += static_cast<long>(y.size());
+        round_rollouts += n == 1 ? 2 : n;
+        if (n == 1 && probe.objective < probe_best_terms.objective) {
+          probe_best = lo + y[0].cwiseProduct(span);
+          probe_best_terms = probe;
+        }
       };
       NlpOptions nlp = o.nlp;
       nlp.fd_step = o.nlp.fd_step / span.maxCoeff();  // the same step in gene units where the box is whole
@@ -71,13 +89,20 @@ RefineResult refine(const MotionObjective& obj, const std::vector<VecX>& seeds, 
       rr.status = sr.nlp.status;
       rr.iterations = sr.nlp.iterations;
       rr.smooth_before = sr.smooth_after.objective;
-      const RolloutTerms t = obj.evaluate(sr.nlp.x, *exact);
+      RolloutTerms t = obj.evaluate(sr.nlp.x, *exact[0]);
       round_rollouts += 1;
+      rr.exact_final = t.objective;
+      VecX candidate = sr.nlp.x;
+      if (probe_best_terms.objective < t.objective) {
+        candidate = probe_best;
+        t = probe_best_terms;
+        rr.from_iterate = true;
+      }
       rr.exact_after = t.objective;
       rr.rollouts = round_rollouts;
       rr.accepted = t.objective < sr.exact_after.objective;
       if (rr.accepted) {
-        sr.gene_after = sr.nlp.x;
+        sr.gene_after = candidate;
         sr.exact_after = t;
         sr.smooth_after = obj.evaluateSmooth(sr.gene_after, *smooth[0]);
         rr.rollouts += 1;
