@@ -161,5 +161,21 @@ TEST(Refine, ReportsIpoptStatusAndBothSimulatorsBeforeAndAfter) {
   EXPECT_EQ(obj.evaluate(s.gene_after, *d).objective, s.exact_after.objective);
 }
 
+// The call's budget: the first seed always runs, and once the budget is spent no further seed starts.
+TEST(Refine, SharedBudgetEndsAfterTheSeedThatSpentIt) {
+  const Model m = loadRobot(kHumanoid, {});
+  const Problem p = readProblem(smallProblem(), m);
+  const MotionObjective obj(m, p);
+  RefineOptions o = refineOptionsOf(p);
+  o.progress = false;
+  o.threads = 2;
+  o.max_seconds = 1e-3;  // spent by the first seed's own exact and smoothed rollouts
+  const RefineResult r = refine(obj, {obj.straightGene(1.4), obj.straightGene(1.2)}, o);
+  ASSERT_EQ(r.seeds.size(), 1u);
+  EXPECT_TRUE(r.seeds[0].rounds.empty());
+  EXPECT_EQ(r.best, 0);
+  EXPECT_EQ(r.best_terms.objective, r.seeds[0].exact_before.objective);
+}
+
 }  // namespace
 }  // namespace simplan

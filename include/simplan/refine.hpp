@@ -20,6 +20,10 @@ struct RefineOptions {
   NlpOptions nlp;
   double trust_region = 0.01;  // initial box half-width around each seed, in the unit gene box
   int rounds = 4;              // Ipopt solves per seed (each in the trust region of the current gene)
+  // Wall budget of the whole call, 0: none. The seeds are refined in order, each with all the time
+  // left (and at most nlp.max_seconds), so the time a seed does not use (its trust region shrank
+  // below the difference stencil, or its rounds ran out) goes to the next; the first always runs.
+  double max_seconds = 0;
 };
 
 struct RefineRound {

@@ -36,11 +36,13 @@ int runBenchRefine(const BenchRefineArgs& args) {
 
       o.search.budget_seconds = args.budget_seconds / 2;
       o.refine = true;
-      o.refine_seeds = problem.refine.seeds;
+      // Ipopt gets the other half: the best stage-1 gene first, then the next distinct ones while
+      // time is left (a seed stops early once its trust region has shrunk to the stencil).
+      o.refine_seeds = SearchSummary::kEliteSize;
       o.refine_options = refineOptionsOf(problem);
-      // Stage 1 may overrun its half by up to a generation; Ipopt gets what is left, split over the seeds.
+      o.refine_options.nlp.max_seconds = 0;
+      o.refine_options.max_seconds = args.budget_seconds / 2;
       o.out_dir = (std::filesystem::path(out) / name / std::to_string(seed) / "two_stage").string();
-      o.refine_options.nlp.max_seconds = args.budget_seconds / 2 / std::max(1, o.refine_seeds);
       const PlanResult both = plan(objective, o);
       const double gain = (alone.best.objective - both.best.objective) / alone.best.objective;
       std::printf("%-18s %4d | %10.4g %-13s | %10.4g %-13s | %+.1f%%  (%.0f s, %.0f s)\n", name.c_str(), seed,

@@ -27,7 +27,17 @@ RefineResult refine(const MotionObjective& obj, const std::vector<VecX>& seeds, 
   const auto exact = perWorker(pool, [&] { return obj.makeRolloutData(); });
   RefineResult result;
 
+  const auto since = [](std::chrono::steady_clock::time_point t) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+  };
   for (size_t k = 0; k < seeds.size(); ++k) {
+    if (k > 0 && o.max_seconds > 0 && since(t0) >= o.max_seconds) break;
+    // This seed's budget: what is left of the call's, at most the per-seed one (0: none).
+    double seed_budget = o.nlp.max_seconds;
+    if (o.max_seconds > 0) {
+      const double left = std::max(1e-3, o.max_seconds - since(t0));  // 0 would mean no limit
+      seed_budget = seed_budget > 0 ? std::min(seed_budget, left) : left;
+    }
     const auto seed_t0 = std::chrono::steady_clock::now();
     SeedRefinement sr;
     sr.gene_before = sr.gene_after = seeds[k];
@@ -36,8 +46,8 @@ RefineResult refine(const MotionObjective& obj, const std::vector<VecX>& seeds, 
     result.rollouts += 2;
     double radius = o.trust_region;
     for (int round = 0; round < o.rounds; ++round) {
-      const double used = std::chrono::duration<double>(std::chrono::steady_clock::now() - seed_t0).count();
-      if (o.nlp.max_seconds > 0 && used >= o.nlp.max_seconds) break;
+      const double used = since(seed_t0);
+      if (seed_budget > 0 && used >= seed_budget) break;
       if (radius < 4 * o.nlp.fd_step) break;  // a box this small is all finite-difference stencil
       // Ipopt works in a box around the current gene, y in [0, 1]^n mapped to [lo, hi]: the smoothed
       // law matches the exact one only near a motion the exact simulator has checked (self-collision,
@@ -81,7 +91,7 @@ RefineResult refine(const MotionObjective& obj, const std::vector<VecX>& seeds, 
       };
       NlpOptions nlp = o.nlp;
       nlp.fd_step = o.nlp.fd_step / span.maxCoeff();  // the same step in gene units where the box is whole
-      if (o.nlp.max_seconds > 0) nlp.max_seconds = o.nlp.max_seconds - used;
+      if (seed_budget > 0) nlp.max_seconds = seed_budget - used;
       sr.nlp = minimizeNlp(obj.dim(), SmoothTerms::kCount, f, (center - lo).cwiseQuotient(span), nlp);
       sr.nlp.x = lo + sr.nlp.x.cwiseProduct(span);
       RefineRound rr;
@@ -121,7 +131,7 @@ RefineResult refine(const MotionObjective& obj, const std::vector<VecX>& seeds, 
       sr.rounds.push_back(rr);
     }
     sr.accepted = sr.exact_after.objective < sr.exact_before.objective;
-    sr.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - seed_t0).count();
+    sr.seconds = since(seed_t0);
     const RolloutTerms& final_terms = sr.accepted ? sr.exact_after : sr.exact_before;
     if (result.best < 0 || final_terms.objective < result.best_terms.objective) {
       result.best = static_cast<int>(k);
@@ -130,7 +140,7 @@ RefineResult refine(const MotionObjective& obj, const std::vector<VecX>& seeds, 
     }
     result.seeds.push_back(std::move(sr));
   }
-  result.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  result.wall_seconds = since(t0);
   return result;
 }
 
