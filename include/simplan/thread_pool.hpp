@@ -4,7 +4,6 @@
 // rollouts differ a lot in length (early termination), so static partitioning would idle threads.
 #include <condition_variable>
 #include <functional>
-#include <memory>
 #include <mutex>
 #include <thread>
 #include <vector>
