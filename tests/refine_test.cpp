@@ -122,13 +122,20 @@ objective:
   EXPECT_LT(err[2], err[0]);
 }
 
-TEST(Refine, ReportsIpoptStatusAndBothSimulatorsBeforeAndAfter) {
+// The small kneeling problem, refined quietly on 2 threads.
+class RefineSmall : public ::testing::Test {
+ protected:
+  RefineSmall() {
+    o.progress = false;
+    o.threads = 2;
+  }
   const Model m = loadRobot(kHumanoid, {});
   const Problem p = readProblem(smallProblem(), m);
-  const MotionObjective obj(m, p);
+  const MotionObjective obj{m, p};
   RefineOptions o = refineOptionsOf(p);
-  o.progress = false;
-  o.threads = 2;
+};
+
+TEST_F(RefineSmall, ReportsIpoptStatusAndBothSimulatorsBeforeAndAfter) {
   o.rounds = 2;
   const RefineResult r = refine(obj, {obj.straightGene(1.4)}, o);
   ASSERT_EQ(r.seeds.size(), 1u);
@@ -162,13 +169,7 @@ TEST(Refine, ReportsIpoptStatusAndBothSimulatorsBeforeAndAfter) {
 }
 
 // The call's budget: the first seed always runs, and once the budget is spent no further seed starts.
-TEST(Refine, SharedBudgetEndsAfterTheSeedThatSpentIt) {
-  const Model m = loadRobot(kHumanoid, {});
-  const Problem p = readProblem(smallProblem(), m);
-  const MotionObjective obj(m, p);
-  RefineOptions o = refineOptionsOf(p);
-  o.progress = false;
-  o.threads = 2;
+TEST_F(RefineSmall, SharedBudgetEndsAfterTheSeedThatSpentIt) {
   o.max_seconds = 1e-3;  // spent by the first seed's own exact and smoothed rollouts
   const RefineResult r = refine(obj, {obj.straightGene(1.4), obj.straightGene(1.2)}, o);
   ASSERT_EQ(r.seeds.size(), 1u);
