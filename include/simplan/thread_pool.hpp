@@ -33,6 +33,7 @@ class ThreadPool {
   void workerLoop(int worker);
   void runItems(int worker);
   void runOnce(const std::function<void(int)>& fn, int worker);
+  void keepFirstError();
   void finish();
 
   int size_;

@@ -27,8 +27,7 @@ void ThreadPool::runItems(int worker) {
     try {
       (*fn_)(i, worker);
     } catch (...) {
-      std::lock_guard lock(mutex_);
-      if (!error_) error_ = std::current_exception();
+      keepFirstError();
     }
   }
 }
@@ -37,9 +36,14 @@ void ThreadPool::runOnce(const std::function<void(int)>& fn, int worker) {
   try {
     fn(worker);
   } catch (...) {
-    std::lock_guard lock(mutex_);
-    if (!error_) error_ = std::current_exception();
+    keepFirstError();
   }
+}
+
+// Called inside a catch block.
+void ThreadPool::keepFirstError() {
+  std::lock_guard lock(mutex_);
+  if (!error_) error_ = std::current_exception();
 }
 
 void ThreadPool::workerLoop(int worker) {

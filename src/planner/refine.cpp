@@ -59,6 +59,7 @@ RefineResult refine(const MotionObjective& obj, const std::vector<VecX>& seeds, 
       const VecX lo = (center.array() - radius).max(0.0).matrix();
       const VecX hi = (center.array() + radius).min(1.0).matrix();
       const VecX span = (hi - lo).cwiseMax(1e-12);
+      const auto toGene = [&](const VecX& y) -> VecX { return lo + y.cwiseProduct(span); };
       const VecX g_allow = sr.smooth_after.g.cwiseMax(0.0);
       long round_rollouts = 0;
       // A single point is one of Ipopt's iterates or line-search trials (a stencil comes as 2n): its
@@ -70,10 +71,10 @@ RefineResult refine(const MotionObjective& obj, const std::vector<VecX>& seeds, 
       probe_best_terms.objective = std::numeric_limits<double>::infinity();
       const NlpBatchFunction f = [&](const std::vector<VecX>& y, std::vector<VecX>& out) {
         out.assign(y.size(), VecX());
-        const int n = static_cast<int>(y.size());
+        const int n = static_cast<int>(y.size()), items = n == 1 ? 2 : n;
         RolloutTerms probe;
-        pool.parallelFor(n == 1 ? 2 : n, [&](int i, int w) {
-          const VecX gene = lo + y[i == n ? 0 : i].cwiseProduct(span);
+        pool.parallelFor(items, [&](int i, int w) {
+          const VecX gene = toGene(y[i == n ? 0 : i]);
           if (i == n) {
             probe = obj.evaluate(gene, *exact[w]);
             return;
@@ -83,9 +84,9 @@ RefineResult refine(const MotionObjective& obj, const std::vector<VecX>& seeds, 
           out[i][0] = t.objective;
           out[i].tail(SmoothTerms::kCount) = t.g - g_allow;
         });
-        round_rollouts += n == 1 ? 2 : n;
+        round_rollouts += items;
         if (n == 1 && probe.objective < probe_best_terms.objective) {
-          probe_best = lo + y[0].cwiseProduct(span);
+          probe_best = toGene(y[0]);
           probe_best_terms = probe;
         }
       };
@@ -93,7 +94,7 @@ RefineResult refine(const MotionObjective& obj, const std::vector<VecX>& seeds, 
       nlp.fd_step = o.nlp.fd_step / span.maxCoeff();  // the same step in gene units where the box is whole
       if (seed_budget > 0) nlp.max_seconds = seed_budget - used;
       sr.nlp = minimizeNlp(obj.dim(), SmoothTerms::kCount, f, (center - lo).cwiseQuotient(span), nlp);
-      sr.nlp.x = lo + sr.nlp.x.cwiseProduct(span);
+      sr.nlp.x = toGene(sr.nlp.x);
       RefineRound rr;
       rr.radius = radius;
       rr.status = sr.nlp.status;
