@@ -8,7 +8,40 @@
 #include <filesystem>
 #include <sys/wait.h>
 
+#include <gtest/gtest.h>
+
 namespace simplan::test {
+
+namespace {
+
+// ctest runs every test in a process of its own, and every test's files live under a name with that
+// process's id (TMP/simplan_<what>_<pid>...): this removes them when the process's tests pass, and
+// keeps them, saying where, when one failed.
+class TempFilesCleanup : public ::testing::Environment {
+ public:
+  void TearDown() override {
+    namespace fs = std::filesystem;
+    const std::string pid = std::to_string(::getpid());
+    std::error_code ec;
+    const bool failed = ::testing::UnitTest::GetInstance()->Failed();
+    for (const auto& e : fs::directory_iterator(fs::temp_directory_path(), ec)) {
+      const std::string name = e.path().filename().string();
+      if (name.rfind("simplan_", 0) != 0) continue;
+      const size_t at = name.find("_" + pid);
+      if (at == std::string::npos) continue;
+      const size_t end = at + 1 + pid.size();
+      if (end < name.size() && name[end] != '_' && name[end] != '.') continue;  // another pid's prefix
+      if (failed)
+        std::fprintf(stderr, "test files kept for inspection: %s\n", e.path().c_str());
+      else
+        fs::remove_all(e.path(), ec);
+    }
+  }
+};
+
+[[maybe_unused]] ::testing::Environment* const kCleanup = ::testing::AddGlobalTestEnvironment(new TempFilesCleanup);
+
+}  // namespace
 
 std::string sharedRobotsDir() {
   const auto p = std::filesystem::path(SIMPLAN_SOURCE_DIR) / ".." / "shared" / "robots";
