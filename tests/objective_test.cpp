@@ -434,6 +434,10 @@ TEST(Problem, BadFilesNameFileLineAndKey) {
                      "4: 'search_space.joints': '*_elbow' matches no joint");
   expectProblemError("start: {posture: stand}\n" + ok_goal + "search_space: {interpolation: cubic}\n",
                      "4: 'search_space.interpolation'");
+  expectProblemError("start: {posture: stand}\n" + ok_goal + "refine: {trust_region_max: 2}\n",
+                     "4: 'refine.trust_region_max': must be at most 1");
+  expectProblemError("start: {posture: stand}\n" + ok_goal + "refine: {trust_regoin: 0.1}\n",
+                     "4: 'refine.trust_regoin': unknown key");
 }
 
 }  // namespace

@@ -137,6 +137,7 @@ class RefineSmall : public ::testing::Test {
 
 TEST_F(RefineSmall, ReportsIpoptStatusAndBothSimulatorsBeforeAndAfter) {
   o.rounds = 2;
+  o.trust_region_max = 3 * o.trust_region;
   const RefineResult r = refine(obj, {obj.straightGene(1.4)}, o);
   ASSERT_EQ(r.seeds.size(), 1u);
   const SeedRefinement& s = r.seeds[0];
@@ -148,13 +149,18 @@ TEST_F(RefineSmall, ReportsIpoptStatusAndBothSimulatorsBeforeAndAfter) {
   // The final answer is never worse than the seed in the exact simulator.
   EXPECT_LE(r.best_terms.objective, s.exact_before.objective);
   EXPECT_EQ(s.smooth_before.g.size(), SmoothTerms::kCount);
-  // Trust regions: a rejected step halves the radius, and the gene moves at most the radii of the
-  // accepted rounds away from its seed.
+  // Trust regions: a rejected step halves the radius, an accepted one doubles it up to its maximum,
+  // and the gene moves at most the radii of the accepted rounds away from its seed.
   ASSERT_EQ(static_cast<int>(s.rounds.size()), o.rounds);
   double reach = 0;
   for (size_t i = 0; i < s.rounds.size(); ++i) {
     const RefineRound& rr = s.rounds[i];
-    EXPECT_NEAR(rr.radius, i == 0 ? o.trust_region : s.rounds[i - 1].radius / (s.rounds[i - 1].accepted ? 1 : 2), 1e-15);
+    if (i == 0) {
+      EXPECT_EQ(rr.radius, o.trust_region);
+    } else {
+      const double before = s.rounds[i - 1].radius;
+      EXPECT_NEAR(rr.radius, s.rounds[i - 1].accepted ? std::min(2 * before, o.trust_region_max) : before / 2, 1e-15);
+    }
     if (rr.accepted) reach += rr.radius;
     EXPECT_GT(rr.rollouts, 2 * obj.dim());
     // The candidate is the best exact point of the round, Ipopt's last one or an earlier iterate.

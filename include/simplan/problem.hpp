@@ -90,13 +90,18 @@ struct RefineSettings {
   // flat in the smoothed simulator; at 0.1 mm its root ends within 3 mm of the exact one.
   double smoothing = 1e-4;
   // Each Ipopt solve moves each gene at most this far from the current gene (unit box); a step the
-  // exact re-check rejects halves it. 0.01: at 0.05 Ipopt's sit-down self-collides in the exact simulator.
+  // exact re-check rejects halves it, an accepted one doubles it up to trust_region_max. Starting at
+  // 0.01: at 0.05 Ipopt's first sit-down step self-collides in the exact simulator; once steps are
+  // accepted, a stage-1 gene's way down is wider (docs/refine.md).
   double trust_region = 0.01;
-  int rounds = 4;                // Ipopt solves per seed
+  double trust_region_max = 0.08;
+  // Short solves, each re-checked in the exact simulator, so that the trust region follows what the
+  // exact simulator says (10 iterations: 30 spent most of a round beyond the first rejected step).
+  int rounds = 40;               // Ipopt solves per seed, at most
+  int max_iterations = 10;       // per solve
   double sharpness = 50;         // beta of the smooth excess softplus(beta (r - 1)) / beta
   double fd_step = 1e-3;         // finite-difference step in the unit gene box
   bool central = true;
-  int max_iterations = 30;
   double tolerance = 1e-4;
   double max_seconds = 0;        // per seed; 0: none
 };

@@ -19,7 +19,8 @@ struct RefineOptions {
   // Ipopt settings; defaults from the problem's `refine` section (refineOptionsOf()).
   NlpOptions nlp;
   double trust_region = 0.01;  // initial box half-width around each seed, in the unit gene box
-  int rounds = 4;              // Ipopt solves per seed (each in the trust region of the current gene)
+  double trust_region_max = 0.08;  // an accepted round doubles the box, up to this
+  int rounds = 40;             // Ipopt solves per seed (each in the trust region of the current gene)
   // Wall budget of the whole call, 0: none. The seeds are refined in order, each with all the time
   // left (and at most nlp.max_seconds), so the time a seed does not use (its trust region shrank
   // below the difference stencil, or its rounds ran out) goes to the next; the first always runs.

@@ -30,6 +30,7 @@ int runRefine(const RefineArgs& args) {
   RefineOptions o = refineOptionsOf(problem);
   o.threads = args.threads;
   o.progress = !args.quiet;
+  o.max_seconds = args.budget_seconds;
   const int seeds = args.seeds >= 0 ? args.seeds : problem.refine.seeds;
   const RefineResult r = refineRun(objective, args.run_dir, args.out, seeds, o);
   const auto& first = r.seeds.front();

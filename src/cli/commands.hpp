@@ -127,6 +127,7 @@ struct RefineArgs {
   std::string problem;   // default: the run's problem
   int seeds = -1;        // < 0: the problem's refine.seeds
   int threads = 0;
+  double budget_seconds = 0;  // wall budget over all seeds (RefineOptions::max_seconds); 0: none
   bool quiet = false;
 };
 int runRefine(const RefineArgs& args);

@@ -78,6 +78,9 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   refine_cmd->add_option("--problem", refine.problem, "problem YAML (default: the run's)");
   refine_cmd->add_option("--threads", refine.threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  refine_cmd->add_option("--budget-seconds", refine.budget_seconds,
+                         "wall budget over all seeds, best first (default: none; each seed has refine.max_seconds)")
+      ->check(CLI::NonNegativeNumber);
   refine_cmd->add_flag("--quiet", refine.quiet, "no progress lines");
 
   simplan::cli::SettleArgs settle;

@@ -232,7 +232,7 @@ Problem readProblem(const std::string& path, const Model& m) {
   if (const auto s = root["refine"]) {
     RefineSettings& rs = p.refine;
     r.checkKeys(s, "refine", {"seeds", "smoothing", "sharpness", "fd_step", "central", "max_iterations", "tolerance",
-                              "max_seconds", "trust_region", "rounds"});
+                              "max_seconds", "trust_region", "trust_region_max", "rounds"});
     if (s["seeds"]) {
       rs.seeds = r.toInt(s["seeds"], "refine.seeds");
       if (rs.seeds < 1) r.fail(s["seeds"], "refine.seeds", "must be at least 1");
@@ -246,6 +246,11 @@ Problem readProblem(const std::string& path, const Model& m) {
     if (s["trust_region"]) {
       rs.trust_region = positive(r, s["trust_region"], "refine.trust_region");
       if (rs.trust_region > 1) r.fail(s["trust_region"], "refine.trust_region", "must be at most 1 (genes are in [0, 1])");
+    }
+    if (s["trust_region_max"]) {
+      rs.trust_region_max = positive(r, s["trust_region_max"], "refine.trust_region_max");
+      if (rs.trust_region_max > 1)
+        r.fail(s["trust_region_max"], "refine.trust_region_max", "must be at most 1 (genes are in [0, 1])");
     }
     if (s["fd_step"]) {
       rs.fd_step = positive(r, s["fd_step"], "refine.fd_step");

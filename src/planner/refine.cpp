@@ -16,6 +16,7 @@ RefineOptions refineOptionsOf(const Problem& p) {
   o.nlp.central = p.refine.central;
   o.nlp.max_seconds = p.refine.max_seconds;
   o.trust_region = p.refine.trust_region;
+  o.trust_region_max = p.refine.trust_region_max;
   o.rounds = p.refine.rounds;
   return o;
 }
@@ -113,6 +114,7 @@ RefineResult refine(const MotionObjective& obj, const std::vector<VecX>& seeds, 
       rr.rollouts = round_rollouts;
       rr.accepted = t.objective < sr.exact_after.objective;
       if (rr.accepted) {
+        radius = std::max(radius, std::min(2 * radius, o.trust_region_max));
         sr.gene_after = candidate;
         sr.exact_after = t;
         sr.smooth_after = obj.evaluateSmooth(sr.gene_after, *smooth[0]);
