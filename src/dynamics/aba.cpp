@@ -4,13 +4,56 @@
 //
 // Gravity enters as a fictitious upward acceleration of the world, a_w = -[0; g]; the body
 // accelerations in data.acc keep that offset (true acceleration = acc - a_w).
-#include <Eigen/Cholesky>
-
 #include "dynamics/tree_pass.hpp"
 
 namespace simplan {
 
 namespace detail {
+
+namespace {
+
+// x = A^-1 b for a symmetric positive definite 6x6 A (the root's articulated inertia), by Cholesky
+// with every loop of fixed length: Eigen's LLT runs its unblocked kernel over dynamic blocks even at
+// 6x6, a few percent of a whole simulation step.
+Vec6 solveSpd6(const Mat6& A, const Vec6& b) {
+  double L[6][6];  // lower triangle, L[i][j] for j <= i
+  double inv_diag[6];
+#pragma GCC unroll 6
+  for (int j = 0; j < 6; ++j) {
+    double d = A(j, j);
+#pragma GCC unroll 6
+    for (int k = 0; k < j; ++k) d -= L[j][k] * L[j][k];
+    const double ljj = std::sqrt(d);
+    inv_diag[j] = 1.0 / ljj;
+    L[j][j] = ljj;
+#pragma GCC unroll 6
+    for (int i = j + 1; i < 6; ++i) {
+      double s = A(i, j);
+#pragma GCC unroll 6
+      for (int k = 0; k < j; ++k) s -= L[i][k] * L[j][k];
+      L[i][j] = s * inv_diag[j];
+    }
+  }
+  Vec6 y;
+#pragma GCC unroll 6
+  for (int i = 0; i < 6; ++i) {
+    double s = b[i];
+#pragma GCC unroll 6
+    for (int k = 0; k < i; ++k) s -= L[i][k] * y[k];
+    y[i] = s * inv_diag[i];
+  }
+  Vec6 x;
+#pragma GCC unroll 6
+  for (int i = 5; i >= 0; --i) {
+    double s = y[i];
+#pragma GCC unroll 6
+    for (int k = i + 1; k < 6; ++k) s -= L[k][i] * x[k];
+    x[i] = s * inv_diag[i];
+  }
+  return x;
+}
+
+}  // namespace
 
 const VecX& abaAfterKinematics(const Model& model, Data& data, const VecX& v, const VecX& tau,
                                const std::vector<Vec6>* fext, const double* extra_diag,
@@ -62,7 +105,7 @@ const VecX& abaAfterKinematics(const Model& model, Data& data, const VecX& v, co
     Vec6 f;  // S0^-T tau_b: the root-frame wrench [force; moment] as a world spatial force
     f.tail<3>() = R * tau.head<3>();
     f.head<3>() = R * tau.segment<3>(3) + p.cross(f.tail<3>());
-    const Vec6 y = data.IA[0].llt().solve(f - data.pA[0]);
+    const Vec6 y = solveSpd6(data.IA[0], f - data.pA[0]);
     data.acc[0] = y;
     // qdd = S0^-1 (y - a_w): w = R^T ang, v = R^T (lin - p x ang).
     const Vec6 a = y - a_w;
