@@ -176,6 +176,27 @@ TEST(Simulator, MomentumIsConservedInFlight) {
   EXPECT_LT((L1 - L0).norm(), 1e-2 * std::max(1.0, L0.norm()));
 }
 
+// The root pose sensors report the state the step started from: a known rotation, given by either
+// of its two quaternions, comes out as angle times axis.
+TEST(Simulator, RootSensorsGiveThePositionAndRotationVector) {
+  const Model m = loadRobot("humanoid32");
+  const Simulator sim(m, Environment::flatGround());
+  SimData d(sim);
+  const Vec3 axis = Vec3(0.3, -0.5, 0.8).normalized();
+  for (const double angle : {0.0, 1e-9, 0.7, 3.0}) {
+    for (const double sign : {1.0, -1.0}) {
+      VecX q = m.neutral();
+      const Eigen::Quaterniond quat(Eigen::AngleAxisd(angle, axis));
+      q.head<3>() = Vec3(0.1, -0.2, 5.0);
+      q.segment<4>(3) = sign * quat.coeffs();  // (x, y, z, w): -quat is the same rotation
+      reset(sim, d, q, VecX::Zero(m.nv));
+      step(sim, d, q.tail(m.nj()));
+      EXPECT_LT((d.sensors.root_position - Vec3(0.1, -0.2, 5.0)).norm(), 1e-15);
+      EXPECT_LT((d.sensors.root_rotation - angle * axis).norm(), 1e-12) << angle << " " << sign;
+    }
+  }
+}
+
 class Humanoid : public ::testing::Test {
  protected:
   Humanoid() : m_(loadRobot("humanoid32")) {}

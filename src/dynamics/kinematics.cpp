@@ -62,7 +62,7 @@ Pose framePose(const Model& model, const Data& data, int frame) {
 }
 
 void integrate(const Model& model, const VecX& q, const VecX& v, double dt, VecX& q_out) {
-  q_out = q;
+  if (&q_out != &q) q_out = q;  // the simulator integrates in place
   if (model.floating_base) {
     const Eigen::Quaterniond quat = Eigen::Quaterniond(q[6], q[3], q[4], q[5]).normalized();
     q_out.head<3>() = q.head<3>() + quat.toRotationMatrix() * v.head<3>() * dt;
