@@ -71,6 +71,13 @@ TEST(Cli, UnknownOptionExitsWithTwo) {
   EXPECT_EQ(r.exit_code, 2) << r.output;
 }
 
+TEST(Cli, NegativeCountIsOneShortLine) {
+  const auto r = test::run(kBin + " refine some_run --out x --threads -1");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--threads: must not be negative, got -1"), std::string::npos) << r.output;
+  EXPECT_LT(r.output.size(), 200u) << r.output;
+}
+
 TEST(Cli, FdMatchesLibraryAba) {
   const Model m = loadRobot("biped12");
   std::mt19937 rng(11);

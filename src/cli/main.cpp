@@ -1,12 +1,23 @@
 // simplan: one binary, one subcommand per job.
 #include <CLI/CLI.hpp>
 
+#include <cstdlib>
 #include <iostream>
 
 #include "cli/commands.hpp"
 #include "simplan/error.hpp"
 
 namespace {
+
+// CLI11's NonNegativeNumber states its range up to DBL_MAX in full, 300 digits, when a value is out.
+const CLI::Validator kNonNegative(
+    [](std::string& s) -> std::string {
+      char* end = nullptr;
+      const double x = std::strtod(s.c_str(), &end);
+      if (end == s.c_str() || *end != '\0') return "'" + s + "' is not a number";
+      return x < 0 ? "must not be negative, got " + s : std::string();
+    },
+    "NONNEGATIVE");
 
 void addRobotOptions(CLI::App* cmd, simplan::cli::RobotArgs& r, bool allow_fixed_base) {
   cmd->add_option("robot", r.robot, "URDF file, robot overlay .yaml, or bundled robot name")->required();
@@ -54,14 +65,14 @@ int main(int argc, char** argv) {
   plan_cmd->add_option("problem", plan.problem, "problem YAML (docs/problems.md)")->required();
   plan_cmd->add_option("--out", plan.out, "output folder")->required();
   plan_cmd->add_option("--algorithm", plan.algorithm, "paper-ea, cmaes or nlopt:NAME (default: the problem's)");
-  plan_cmd->add_option("--seed", plan.seed, "random seed (default: the problem's)")->check(CLI::NonNegativeNumber);
-  plan_cmd->add_option("--threads", plan.threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  plan_cmd->add_option("--seed", plan.seed, "random seed (default: the problem's)")->check(kNonNegative);
+  plan_cmd->add_option("--threads", plan.threads, "worker threads (default: all cores)")->check(kNonNegative);
   plan_cmd->add_option("--population", plan.population, "genes per generation (default: the problem's)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(kNonNegative);
   auto* br = plan_cmd->add_option("--budget-rollouts", plan.budget_rollouts, "stop after N rollouts")
-      ->check(CLI::NonNegativeNumber);
+      ->check(kNonNegative);
   plan_cmd->add_option("--budget-seconds", plan.budget_seconds, "stop after S seconds of wall time")
-      ->check(CLI::NonNegativeNumber)->excludes(br);
+      ->check(kNonNegative)->excludes(br);
   plan_cmd->add_flag("--resume", plan.resume, "continue the run whose checkpoint is in --out");
   plan_cmd->add_flag("--quiet", plan.quiet, "no progress lines");
   plan_cmd->add_flag("--refine", plan.refine, "then refine the best genes with Ipopt (stage 2)");
@@ -77,10 +88,10 @@ int main(int argc, char** argv) {
   refine_cmd->add_option("--seeds", refine.seeds, "the best K distinct genes of the run (default: the problem's)")
       ->check(CLI::PositiveNumber);
   refine_cmd->add_option("--problem", refine.problem, "problem YAML (default: the run's)");
-  refine_cmd->add_option("--threads", refine.threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  refine_cmd->add_option("--threads", refine.threads, "worker threads (default: all cores)")->check(kNonNegative);
   refine_cmd->add_option("--budget-seconds", refine.budget_seconds,
                          "wall budget over all seeds, best first (default: none; each seed has refine.max_seconds)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(kNonNegative);
   refine_cmd->add_flag("--quiet", refine.quiet, "no progress lines");
 
   simplan::cli::SettleArgs settle;
@@ -186,9 +197,9 @@ int main(int argc, char** argv) {
   record_cmd->add_option("--sample-period", record.sample_period, "seconds between rows (a multiple of dt)")
       ->check(CLI::PositiveNumber);
   record_cmd->add_option("--smoothing", record.smoothing, "contact smoothing length [m] (0: the exact law)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(kNonNegative);
   record_cmd->add_option("--noise-seed", record.noise_seed, "seed of the noise (default: noise.yaml's)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(kNonNegative);
 
   simplan::cli::IdentifyArgs ident;
   auto* ident_cmd = app.add_subcommand("identify", "fit model parameters to experiment logs (Ceres)");
@@ -198,8 +209,8 @@ int main(int argc, char** argv) {
   ident_cmd->add_option("--robot-out", ident.robot_out, "also write the fitted robot overlay");
   ident_cmd->add_option("--truth", ident.truth, "true_params.yaml: print each parameter's error");
   ident_cmd->add_option("--threads", ident.threads, "rollout threads (default: ident.yaml's, else all cores)")
-      ->check(CLI::NonNegativeNumber);
-  ident_cmd->add_option("--max-iterations", ident.max_iterations, "Ceres iterations")->check(CLI::NonNegativeNumber);
+      ->check(kNonNegative);
+  ident_cmd->add_option("--max-iterations", ident.max_iterations, "Ceres iterations")->check(kNonNegative);
   ident_cmd->add_flag("--progress", ident.progress, "print Ceres' iterations");
 
   try {
