@@ -94,9 +94,9 @@ struct RefineSettings {
   // 0.01: at 0.05 Ipopt's first sit-down step self-collides in the exact simulator; once steps are
   // accepted, a stage-1 gene's way down is wider (docs/refine.md).
   double trust_region = 0.01;
-  double trust_region_max = 0.08;
-  // Short solves, each re-checked in the exact simulator, so that the trust region follows what the
-  // exact simulator says (10 iterations: 30 spent most of a round beyond the first rejected step).
+  double trust_region_max = 0.08;  // an accepted round grows the box to at most this (never shrinks it)
+  // Short solves, each re-checked in the exact simulator, so that the box adapts about three times as
+  // often as with 30 iterations (docs/refine.md compares the two on the same stage-1 genes).
   int rounds = 40;               // Ipopt solves per seed, at most
   int max_iterations = 10;       // per solve
   double sharpness = 50;         // beta of the smooth excess softplus(beta (r - 1)) / beta
