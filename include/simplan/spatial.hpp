@@ -6,6 +6,8 @@
 // in the world frame at the world origin ("world-frame spatial vectors"): for a body with angular velocity
 // w, the linear part is the velocity of the body point that coincides with the world origin. Working at
 // one common point lets the dynamics sum inertias and forces of different bodies without transforming them.
+#include <cmath>
+
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
@@ -67,6 +69,15 @@ inline Mat3 rotationFromVector(const Vec3& r) {
 inline Vec3 rotationVector(const Mat3& R) {
   const Eigen::AngleAxisd aa(R);
   return aa.angle() * aa.axis();
+}
+
+// The same from a quaternion, either sign (the simulator's root state): angle 2 atan2(|v|, |w|)
+// about sign(w) v, without the matrix's round trip back to a quaternion.
+inline Vec3 rotationVector(const Eigen::Quaterniond& quat) {
+  const Eigen::Quaterniond u = quat.normalized();
+  const double vn = u.vec().norm(), aw = std::abs(u.w());
+  const double scale = vn > 1e-12 ? 2 * std::atan2(vn, aw) / vn : 2 / aw;
+  return std::copysign(scale, u.w()) * u.vec();
 }
 
 // A rigid transform: x_parent = R * x_child + p.

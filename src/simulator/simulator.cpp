@@ -482,12 +482,7 @@ void step(const Simulator& sim, SimData& d, const VecX& q_desired) {
   if (m.floating_base) {
     const Pose& root = dyn.oMj[0];
     s.root_position = root.p;
-    // The rotation vector from the state's quaternion (x, y, z, w) rather than from root.R, which
-    // Eigen would first turn back into a quaternion: angle 2 atan2(|v|, |w|) about sign(w) v.
-    const Eigen::Quaterniond quat = Eigen::Quaterniond(d.q[6], d.q[3], d.q[4], d.q[5]).normalized();
-    const double vn = quat.vec().norm(), aw = std::abs(quat.w());
-    const double scale = vn > 1e-12 ? 2 * std::atan2(vn, aw) / vn : 2 / aw;
-    s.root_rotation = std::copysign(scale, quat.w()) * quat.vec();
+    s.root_rotation = rotationVector(Eigen::Quaterniond(d.q[6], d.q[3], d.q[4], d.q[5]));  // q: (x, y, z, w)
     const Vec3 vl = d.v.head<3>(), w = d.v.segment<3>(3);
     s.imu_gyro = w;
     s.imu_accel = qdd.head<3>() + w.cross(vl) - root.R.transpose() * m.gravity;
