@@ -377,8 +377,7 @@ void writeLog(const ExperimentLog& log, const Model& m, const std::string& extra
   y += "]\n  boxes: [";
   for (size_t i = 0; i < log.environment.boxes.size(); ++i) {
     const StaticBox& b = log.environment.boxes[i];
-    const Eigen::AngleAxisd aa(b.pose.R);
-    const Vec3 rv = aa.angle() * aa.axis(), size = 2 * b.half_extents;
+    const Vec3 rv = rotationVector(b.pose.R), size = 2 * b.half_extents;
     y += std::string(i ? ", " : "") + "{center: " + vec(b.pose.p.data(), 3) + ", size: " + vec(size.data(), 3) +
          ", rotation: " + vec(rv.data(), 3) + "}";
   }
