@@ -67,6 +67,7 @@ add_library(simplan_core STATIC
   src/model/primitive_sampling.cpp
   src/dynamics/kinematics.cpp
   src/dynamics/aba.cpp
+  src/dynamics/lanes.cpp
   src/dynamics/rnea.cpp
   src/dynamics/crba.cpp
   src/dynamics/energy.cpp

@@ -27,6 +27,9 @@ std::vector<RobotCase> robotCases() {
   std::vector<RobotCase> cases;
   for (const auto& n : test::bundledRobots()) cases.push_back({n, n, {}});
   cases.push_back({"humanoid32_fixed", "humanoid32", {}, true});
+  const std::string branchy = std::string(SIMPLAN_SOURCE_DIR) + "/tests/data/branchy_tree.urdf";
+  cases.push_back({"branchy_tree", branchy, {}});
+  cases.push_back({"branchy_tree_fixed", branchy, {}, true});
   cases.push_back({"talos_reduced", "@talos/urdf/talos_reduced.urdf", {{"talos_data", "@talos"}}});
   cases.push_back({"unitree_h1", "@unitree_h1/robots/h1_description/urdf/h1.urdf", {}});
   return cases;

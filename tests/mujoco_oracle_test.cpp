@@ -53,6 +53,7 @@ struct RobotSpec {
   std::string shared_urdf;
   std::map<std::string, std::string> packages;  // NAME -> folder relative to shared/robots
   std::string bundled;                          // a bundled robot's name
+  std::string test_urdf = {};                   // or a URDF under tests/data
 };
 
 const RobotSpec kTalos{"TALOS reduced", "talos/urdf/talos_reduced.urdf", {{"talos_data", "talos"}}, ""};
@@ -65,6 +66,9 @@ const RobotSpec kG1{"Unitree G1 29dof", "unitree_g1/robots/g1_description/g1_29d
 const RobotSpec kHumanoid32{"humanoid32", "", {}, "humanoid32"};
 const RobotSpec kBiped12{"biped12", "", {}, "biped12"};
 const RobotSpec kHumanoid33{"humanoid33", "", {}, "humanoid33"};
+// Prismatic joints inside chains, branch points of two and four children, a root with one child:
+// every way the lanes of the kinematics and ABA (src/dynamics/lanes.hpp) link a body to its parent.
+const RobotSpec kBranchy{"branchy_tree", "", {}, "", "branchy_tree.urdf"};
 
 // simplan models are loaded once per (robot, base) for all tests: collision meshes take a while.
 struct Loaded {
@@ -82,6 +86,8 @@ Loaded loadSimplan(const RobotSpec& r, bool fixed_base) {
   std::string spec;
   if (!r.bundled.empty()) {
     spec = r.bundled;
+  } else if (!r.test_urdf.empty()) {
+    spec = std::string(SIMPLAN_SOURCE_DIR) + "/tests/data/" + r.test_urdf;
   } else {
     const std::string dir = test::sharedRobotsDir();
     if (dir.empty()) {
@@ -557,6 +563,10 @@ TEST(MujocoOracle, AbaMatchesMujocoOnUnitreeG1) { checkMerged(kG1, false, Algo::
 TEST(MujocoOracle, AbaMatchesMujocoOnHumanoid32) { checkMerged(kHumanoid32, false, Algo::Aba); }
 TEST(MujocoOracle, AbaMatchesMujocoOnBiped12) { checkMerged(kBiped12, false, Algo::Aba); }
 TEST(MujocoOracle, AbaMatchesMujocoOnHumanoid33) { checkMerged(kHumanoid33, false, Algo::Aba); }
+TEST(MujocoOracle, AbaMatchesMujocoOnBranchyTree) { checkMerged(kBranchy, false, Algo::Aba); }
+TEST(MujocoOracle, AbaMatchesMujocoOnFixedBaseBranchyTree) { checkMerged(kBranchy, true, Algo::Aba); }
+TEST(MujocoOracle, RneaMatchesMujocoInverseOnBranchyTree) { checkMerged(kBranchy, false, Algo::Rnea); }
+TEST(MujocoOracle, CrbaMatchesMujocoMassMatrixOnFixedBaseBranchyTree) { checkMerged(kBranchy, true, Algo::Crba); }
 TEST(MujocoOracle, AbaMatchesMujocoOnFixedBaseTalosReduced) { checkMerged(kTalos, true, Algo::Aba); }
 TEST(MujocoOracle, AbaMatchesMujocoOnFixedBaseUnitreeG1) { checkMerged(kG1, true, Algo::Aba); }
 // simplan works at the world origin (spatial.hpp): its rounding grows with the square of the root's

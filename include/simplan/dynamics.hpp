@@ -12,6 +12,48 @@
 
 namespace simplan {
 
+namespace detail {
+
+// The kinematics and ABA run up to four bodies at once, one per SIMD lane (src/dynamics/lanes.hpp).
+// The tree is cut into unbranched chains; a slot holds the k-th body from the tip of up to four
+// chains that do not depend on each other, so that a body's parent is, in most lanes, the same lane
+// of the next slot. Backward passes run the slots in order, forward passes in reverse.
+constexpr int kLanes = 4;
+
+struct alignas(32) LaneSlot {
+  double R[9][kLanes], p[3][kLanes];  // joint frame in world (R row-major), as oMj
+  double vel[6][kLanes];              // spatial velocity
+  double S[6][kLanes];                // joint axis
+  double IA[21][kLanes];              // articulated inertia, lower triangle row by row
+  double pA[6][kLanes];               // articulated bias force
+  double c[6][kLanes];                // velocity-product acceleration
+  double U[6][kLanes];                // IA S
+  double acc[6][kLanes];              // spatial acceleration (with the gravity offset)
+  double Dinv[kLanes], u[kLanes];
+};
+
+// What a slot holds, fixed by the model. Idle lanes repeat an active lane's body and pass nothing on.
+struct alignas(32) LaneSlotModel {
+  double jtree_R[9][kLanes] = {}, jtree_p[3][kLanes] = {};  // Body::jtree, R row-major
+  double mass[kLanes] = {}, jcom[3][kLanes] = {}, jinertia[6][kLanes] = {};  // 00 01 02 11 12 22
+  double armature[kLanes] = {};
+  double revolute[kLanes] = {};  // 1 for a revolute joint, 0 for a prismatic one
+  double cont[kLanes] = {};      // 1 where the parent is the same lane of the next slot
+  int body[kLanes] = {};
+  int joint[kLanes] = {};
+  int q_index[kLanes] = {}, v_index[kLanes] = {};
+  char active[kLanes] = {};      // whether the lane holds a body
+  bool any_cont = false;         // whether any lane goes on in the next slot
+  bool any_out = false;          // whether any lane is a chain's top
+  // A chain's top's parent: its slot and lane, slot -1 for the root; -2 where the lane has its
+  // parent in the next slot, or is idle.
+  int out_slot[kLanes] = {}, out_lane[kLanes] = {};
+};
+
+std::vector<LaneSlotModel> laneSchedule(const Model& model);
+
+}  // namespace detail
+
 struct Data {
   explicit Data(const Model& model);
 
@@ -25,14 +67,14 @@ struct Data {
 
   // aba / rnea / crba scratch and results
   std::vector<Mat6> I;   // (nbody) body inertia in world frame
-  std::vector<Mat6> IA;  // (nbody) articulated-body inertia
-  std::vector<Vec6> pA;  // (nbody) articulated bias force
-  std::vector<Vec6> U;   // (nbody) IA * S
-  std::vector<Vec6> c;   // (nbody) velocity-product acceleration
-  std::vector<Vec6> acc; // (nbody) spatial acceleration (with the gravity offset, see aba.cpp)
+  std::vector<Vec6> acc; // (nbody) rnea's spatial accelerations; aba's root acceleration in acc[0]
+                         // (both with the gravity offset, see aba.cpp)
   std::vector<Vec6> f;   // (nbody) rnea body forces / crba composite columns
-  std::vector<double> D, u;  // (nbody)
   std::vector<Mat6> Ic;  // (nbody) composite inertia (crba)
+  Mat6 root_IA;          // aba: the root's articulated inertia and bias force (the other bodies'
+  Vec6 root_pA;          // are in lane_slots)
+  std::vector<detail::LaneSlotModel> lane_schedule;  // the lanes (above)
+  std::vector<detail::LaneSlot> lane_slots;
 
   VecX qdd;  // (nv) aba result
   VecX tau;  // (nv) rnea result

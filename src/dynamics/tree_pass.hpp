@@ -1,6 +1,8 @@
 #pragma once
 // The position and velocity pass shared by every algorithm: body poses, joint axes S and spatial
-// velocities in the world frame. Inline so each algorithm fuses it into its own first loop.
+// velocities in the world frame. velocityKinematics runs bodyPose()'s arithmetic in SIMD lanes
+// (kinematics.cpp); rnea and forwardKinematics of q alone keep the scalar bodyPose(), inline so that
+// each fuses it into its own first loop (and so that rnea checks the lanes independently).
 #include <cmath>
 
 #include "dynamics/sincos.hpp"
@@ -74,37 +76,42 @@ inline void worldInertia(const Body& body, const Pose& X, Mat6& I) {
 }
 
 // worldInertia() and the bias force v x* (I v), the latter from the body's momentum about its com,
-// which needs no 6x6 product.
-inline void worldInertiaAndBias(const Body& body, const Pose& X, const Vec6& v, Mat6& I, Vec6& bias) {
-  const double m = body.mass;
-  const Mat3& R = X.R;
-  const Vec3 c = R * body.jcom + X.p;
-  const Mat3 RJ = R * body.jinertia;
+// which needs no 6x6 product. T is double, or a SIMD lane of bodies (aba.cpp). R is row-major; J is
+// the inertia about the com in joint-frame axes (00 01 02 11 12 22); I is the lower triangle, row by row.
+template <typename T>
+inline void inertiaAndBias(T m, const T* jcom, const T* J, const T* R, const T* p, const T* vel, T* I, T* bias) {
+  T c[3], RJ[9];
+  for (int i = 0; i < 3; ++i) {
+    c[i] = R[3 * i] * jcom[0] + R[3 * i + 1] * jcom[1] + R[3 * i + 2] * jcom[2] + p[i];
+    const T r0 = R[3 * i], r1 = R[3 * i + 1], r2 = R[3 * i + 2];
+    RJ[3 * i] = r0 * J[0] + r1 * J[1] + r2 * J[2];
+    RJ[3 * i + 1] = r0 * J[1] + r1 * J[3] + r2 * J[4];
+    RJ[3 * i + 2] = r0 * J[2] + r1 * J[4] + r2 * J[5];
+  }
   // Ic = R J R^T, symmetric: six entries.
-  const double i00 = RJ.row(0).dot(R.row(0)), i01 = RJ.row(0).dot(R.row(1)), i02 = RJ.row(0).dot(R.row(2));
-  const double i11 = RJ.row(1).dot(R.row(1)), i12 = RJ.row(1).dot(R.row(2)), i22 = RJ.row(2).dot(R.row(2));
-  const double mx = m * c.x(), my = m * c.y(), mz = m * c.z();
-  const double mcc = mx * c.x() + my * c.y() + mz * c.z();
+  const auto ic = [&](int i, int j) { return RJ[3 * i] * R[3 * j] + RJ[3 * i + 1] * R[3 * j + 1] + RJ[3 * i + 2] * R[3 * j + 2]; };
+  const T mx = m * c[0], my = m * c[1], mz = m * c[2];
+  const T mcc = mx * c[0] + my * c[1] + mz * c[2];
   // A = Ic + m (|c|^2 I - c c^T), the rotational block about the world origin.
-  const double a00 = i00 + mcc - mx * c.x(), a11 = i11 + mcc - my * c.y(), a22 = i22 + mcc - mz * c.z();
-  const double a01 = i01 - mx * c.y(), a02 = i02 - mx * c.z(), a12 = i12 - my * c.z();
-  // Off-diagonal blocks: top right m [c]x, bottom left its transpose -m [c]x.
-  double* o = I.data();  // column-major
-  o[0] = a00, o[1] = a01, o[2] = a02, o[3] = 0, o[4] = -mz, o[5] = my;
-  o[6] = a01, o[7] = a11, o[8] = a12, o[9] = mz, o[10] = 0, o[11] = -mx;
-  o[12] = a02, o[13] = a12, o[14] = a22, o[15] = -my, o[16] = mx, o[17] = 0;
-  o[18] = 0, o[19] = mz, o[20] = -my, o[21] = m, o[22] = 0, o[23] = 0;
-  o[24] = -mz, o[25] = 0, o[26] = mx, o[27] = 0, o[28] = m, o[29] = 0;
-  o[30] = my, o[31] = -mx, o[32] = 0, o[33] = 0, o[34] = 0, o[35] = m;
+  const T a00 = ic(0, 0) + mcc - mx * c[0], a11 = ic(1, 1) + mcc - my * c[1], a22 = ic(2, 2) + mcc - mz * c[2];
+  const T a01 = ic(1, 0) - mx * c[1], a02 = ic(2, 0) - mx * c[2], a12 = ic(2, 1) - my * c[2];
+  // Bottom left -m [c]x, top right its transpose, bottom right m 1.
+  const T zero{};
+  I[0] = a00;
+  I[1] = a01, I[2] = a11;
+  I[3] = a02, I[4] = a12, I[5] = a22;
+  I[6] = zero, I[7] = mz, I[8] = -my, I[9] = m;
+  I[10] = -mz, I[11] = zero, I[12] = mx, I[13] = zero, I[14] = m;
+  I[15] = my, I[16] = -mx, I[17] = zero, I[18] = zero, I[19] = zero, I[20] = m;
 
   // Bias v x* (I v) from the momentum: h = I v = [A w + mc x vo; m vo - mc x w].
-  const double wx = v[0], wy = v[1], wz = v[2], vx = v[3], vy = v[4], vz = v[5];
-  const double hx = a00 * wx + a01 * wy + a02 * wz + (my * vz - mz * vy);
-  const double hy = a01 * wx + a11 * wy + a12 * wz + (mz * vx - mx * vz);
-  const double hz = a02 * wx + a12 * wy + a22 * wz + (mx * vy - my * vx);
-  const double px = m * vx - (my * wz - mz * wy);
-  const double py = m * vy - (mz * wx - mx * wz);
-  const double pz = m * vz - (mx * wy - my * wx);
+  const T wx = vel[0], wy = vel[1], wz = vel[2], vx = vel[3], vy = vel[4], vz = vel[5];
+  const T hx = a00 * wx + a01 * wy + a02 * wz + (my * vz - mz * vy);
+  const T hy = a01 * wx + a11 * wy + a12 * wz + (mz * vx - mx * vz);
+  const T hz = a02 * wx + a12 * wy + a22 * wz + (mx * vy - my * vx);
+  const T px = m * vx - (my * wz - mz * wy);
+  const T py = m * vy - (mz * wx - mx * wz);
+  const T pz = m * vz - (mx * wy - my * wx);
   bias[0] = wy * hz - wz * hy + vy * pz - vz * py;
   bias[1] = wz * hx - wx * hz + vz * px - vx * pz;
   bias[2] = wx * hy - wy * hx + vx * py - vy * px;
@@ -119,7 +126,8 @@ inline Mat6 worldInertia(const Body& body, const Pose& X) {
   return I;
 }
 
-// Joint frames, axes and spatial velocities (oMj, S, vel, S_root) of (q, v); not the body frames.
+// Joint frames, axes and spatial velocities (oMj, S, vel, S_root) of (q, v), also kept in
+// Data::lane_slots for abaAfterKinematics; not the body frames.
 void velocityKinematics(const Model& model, Data& data, const VecX& q, const VecX& v);
 
 // The body (URDF link) frames oMb from the joint frames oMj.
