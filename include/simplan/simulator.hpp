@@ -117,6 +117,9 @@ class Simulator {
   };
   const std::vector<Box>& clusterBoxes() const { return cluster_box_; }
   const std::vector<Box>& bodyBoxes() const { return body_box_; }
+  // The cluster boxes as six arrays (centre x, y, z, half x, y, z), padded by four entries, so that
+  // four clusters are tested against the planes at once.
+  const double* clusterBoxAxis(int k) const { return cluster_box_axis_[k].data(); }
   // Body pairs checked for self-collision: non-adjacent, not in the overlay's ignore list, and not
   // already intersecting at the neutral posture.
   const SelfCollisionPairs& selfCollisionPairs() const { return self_pairs_; }
@@ -129,6 +132,7 @@ class Simulator {
   std::array<int, 2> foot_body_{-1, -1};
   std::array<std::vector<double>, 3> jvertex_axis_;
   std::vector<Box> cluster_box_, body_box_;
+  std::array<std::vector<double>, 6> cluster_box_axis_;
   SelfCollisionPairs self_pairs_;
 };
 

@@ -66,6 +66,11 @@ Simulator::Simulator(const Model& model, Environment env, SimOptions options)
     return Box{0.5 * (lo + hi), 0.5 * (hi - lo) + Vec3::Constant(1e-9)};
   };
   for (const VertexCluster& cl : model.clusters) cluster_box_.push_back(boxOf(cl.begin, cl.end));
+  for (int k = 0; k < 6; ++k) {
+    cluster_box_axis_[k].assign(cluster_box_.size() + 4, 0.0);
+    for (size_t c = 0; c < cluster_box_.size(); ++c)
+      cluster_box_axis_[k][c] = k < 3 ? cluster_box_[c].center[k] : cluster_box_[c].half[k - 3];
+  }
   for (const Body& body : model.bodies) body_box_.push_back(boxOf(body.vertex_begin, body.vertex_end));
   if (model.left_foot >= 0) foot_body_[0] = model.frames[model.left_foot].body;
   if (model.right_foot >= 0) foot_body_[1] = model.frames[model.right_foot].body;
@@ -140,13 +145,49 @@ inline bool sphereNearBoxes(const Environment& env, const Vec3& c, double r) {
   return false;
 }
 
-// Whether a joint-frame box reaches below one of the planes (pn, po: seen from the joint frame):
-// the box's lowest point along -n is its centre less |n|.half.
-inline bool boxBelowPlanes(const Simulator::Box& box, const Vec3* pn, const double* po, size_t np) {
-  bool below = false;
-  for (size_t k = 0; k < np; ++k) below |= po[k] - pn[k].dot(box.center) + pn[k].cwiseAbs().dot(box.half) > 0;
-  return below;
+// Whether a joint-frame box reaches below one of the planes (pn, po: seen from the joint frame; pa:
+// |pn| per axis): the box's lowest point along -n is its centre less |n|.half. Written out per
+// axis: it runs for every body and every cluster near the ground, and Eigen's 3-vector dots split
+// into a pair and a single.
+inline bool boxBelowPlanes(const Simulator::Box& box, const Vec3* pn, const Vec3* pa, const double* po, size_t np) {
+  const Vec3 &c = box.center, &h = box.half;
+  for (size_t k = 0; k < np; ++k) {
+    const Vec3 &n = pn[k], &a = pa[k];
+    if (po[k] - (n.x() * c.x() + n.y() * c.y() + n.z() * c.z()) + (a.x() * h.x() + a.y() * h.y() + a.z() * h.z()) > 0)
+      return true;
+  }
+  return false;
 }
+
+// Bit j set where cluster c0 + j (j < 4) reaches below one of the planes: boxBelowPlanes() for
+// four clusters at once, from Simulator::clusterBoxAxis().
+[[gnu::always_inline]] inline unsigned clustersBelowPlanes(const Simulator& sim, int c0, const Vec3* pn, const Vec3* pa,
+                                    const double* po, size_t np) {
+  using A4 = Eigen::Array4d;
+  const auto axis = [&](int k) { return Eigen::Map<const A4>(sim.clusterBoxAxis(k) + c0); };
+  const A4 cx = axis(0), cy = axis(1), cz = axis(2), hx = axis(3), hy = axis(4), hz = axis(5);
+  A4 reach = A4::Constant(-std::numeric_limits<double>::infinity());
+  for (size_t k = 0; k < np; ++k) {
+    const Vec3 &n = pn[k], &a = pa[k];
+    reach = reach.max(po[k] - (n.x() * cx + n.y() * cy + n.z() * cz) + (a.x() * hx + a.y() * hy + a.z() * hz));
+  }
+  return unsigned(reach[0] > 0) | unsigned(reach[1] > 0) << 1 | unsigned(reach[2] > 0) << 2 | unsigned(reach[3] > 0) << 3;
+}
+
+// sum w x x^T, kept as its six distinct entries.
+struct Sym3 {
+  double xx = 0, xy = 0, xz = 0, yy = 0, yz = 0, zz = 0;
+  void add(double w, const Vec3& x) {
+    const double wx = w * x.x(), wy = w * x.y(), wz = w * x.z();
+    xx += wx * x.x(), xy += wx * x.y(), xz += wx * x.z(), yy += wy * x.y(), yz += wy * x.z(), zz += wz * x.z();
+  }
+  double trace() const { return xx + yy + zz; }
+  Mat3 matrix() const {
+    Mat3 M;
+    M << xx, xy, xz, xy, yy, yz, xz, yz, zz;
+    return M;
+  }
+};
 
 using ChunkArray = Eigen::Array<double, kChunk, 1>;
 
@@ -180,7 +221,6 @@ void contactForces(const Simulator& sim, SimData& d) {
   const double* jx = sim.jvertexAxis(0);
   const double* jy = sim.jvertexAxis(1);
   const double* jz = sim.jvertexAxis(2);
-  const std::vector<Simulator::Box>& cluster_box = sim.clusterBoxes();
   const std::vector<Simulator::Box>& body_box = sim.bodyBoxes();
   Sensors& s = d.sensors;
   s.touching = s.sticking = s.sliding = s.env_collisions = 0;
@@ -189,8 +229,9 @@ void contactForces(const Simulator& sim, SimData& d) {
 
   const double dt = sim.options().dt;
   const size_t np = env.planes.size();
-  std::array<Vec3, kMaxPlanes> plane_n;
+  std::array<Vec3, kMaxPlanes> plane_n, plane_a;
   std::array<double, kMaxPlanes> plane_o;
+  const Vec3 normal0 = env.planes.empty() ? Vec3::Zero() : env.planes[0].normal;
   for (int b = 0; b < m.nbody(); ++b) {
     d.fext[b].setZero();
     const Body& body = m.bodies[b];
@@ -200,9 +241,10 @@ void contactForces(const Simulator& sim, SimData& d) {
     // plane: n.(R v + p) = (R^T n).v + n.p.
     for (size_t k = 0; k < np; ++k) {
       plane_n[k] = X.R.transpose() * env.planes[k].normal;
+      plane_a[k] = plane_n[k].cwiseAbs();
       plane_o[k] = env.planes[k].offset - env.planes[k].normal.dot(X.p) + lift;
     }
-    if (!boxBelowPlanes(body_box[b], plane_n.data(), plane_o.data(), np) &&
+    if (!boxBelowPlanes(body_box[b], plane_n.data(), plane_a.data(), plane_o.data(), np) &&
         !(!env.boxes.empty() && sphereNearBoxes(env, X * body.jbound_center, body.bound.radius + lift))) {
       if (d.body_touching[b]) {
         std::fill(d.anchored.begin() + body.vertex_begin, d.anchored.begin() + body.vertex_end, 0);
@@ -220,12 +262,15 @@ void contactForces(const Simulator& sim, SimData& d) {
     // only cleared then.
     double a0 = 0, b0 = 0;
     Vec3 a1 = Vec3::Zero(), b1 = Vec3::Zero(), n0 = Vec3::Zero();
-    Mat3 a2 = Mat3::Zero(), b2 = Mat3::Zero();
+    Sym3 a2, b2;
     Mat6& C = d.damping_dtC[b];
     bool any = false;
+    unsigned near4 = 0;
     for (int ci = body.cluster_begin; ci < body.cluster_end; ++ci) {
       const VertexCluster& cl = m.clusters[ci];
-      const bool near_plane = boxBelowPlanes(cluster_box[ci], plane_n.data(), plane_o.data(), np);
+      const int j = (ci - body.cluster_begin) & 3;
+      if (j == 0) near4 = clustersBelowPlanes(sim, ci, plane_n.data(), plane_a.data(), plane_o.data(), np);
+      const bool near_plane = near4 >> j & 1;
       const bool near_box = !env.boxes.empty() && sphereNearBoxes(env, X * cl.jcenter, cl.radius + lift);
       if (!near_plane && !near_box) {
         if (d.cluster_touching[ci]) {
@@ -255,7 +300,7 @@ void contactForces(const Simulator& sim, SimData& d) {
           }
           const Vec3 x = X * m.jvertices[i];
           // Against a single plane (flat ground), the rejection test has computed the depth already.
-          Vec3 n = env.planes.empty() ? Vec3::Zero() : env.planes[0].normal;
+          Vec3 n = normal0;
           const double depth = near_box || np > 1 ? penetration(env, x, n) : plane_depth[k] - lift;
           if (depth <= -lift) {
             d.anchored[i] = 0;
@@ -318,7 +363,7 @@ void contactForces(const Simulator& sim, SimData& d) {
             if (a != 0) {
               a0 += a;
               a1 += a * x;
-              a2.noalias() += (a * x) * x.transpose();
+              a2.add(a, x);
             }
             if (bn != 0) {
               Vec6 g;
@@ -365,7 +410,7 @@ void contactForces(const Simulator& sim, SimData& d) {
           if (a != 0) {
             a0 += a;
             a1 += a * x;
-            a2.noalias() += (a * x) * x.transpose();
+            a2.add(a, x);
           }
           if (bn != 0) {
             if (b0 == 0 || n == n0) {
@@ -373,7 +418,7 @@ void contactForces(const Simulator& sim, SimData& d) {
               n0 = n;
               b0 += bn;
               b1 += bn * x;
-              b2.noalias() += (bn * x) * x.transpose();
+              b2.add(bn, x);
             } else {
               Vec6 g;
               g.head<3>() = x.cross(n);
@@ -393,15 +438,16 @@ void contactForces(const Simulator& sim, SimData& d) {
       // sum b g g^T with g = [x x n0; n0] = [-N x; n0], N = [n0]x.
       const Mat3 N = skew(n0);
       const Vec3 Nb1 = N * b1;
-      C.topLeftCorner<3, 3>() += N * b2 * N.transpose();
+      C.topLeftCorner<3, 3>() += N * b2.matrix() * N.transpose();
       C.topRightCorner<3, 3>() -= Nb1 * n0.transpose();
       C.bottomLeftCorner<3, 3>() -= n0 * Nb1.transpose();
       C.bottomRightCorner<3, 3>() += b0 * (n0 * n0.transpose());
     }
     if (a0 != 0) {
-      C.topLeftCorner<3, 3>() += a2.trace() * Mat3::Identity() - a2;
-      C.topRightCorner<3, 3>() += skew(a1);
-      C.bottomLeftCorner<3, 3>() -= skew(a1);
+      C.topLeftCorner<3, 3>() += a2.trace() * Mat3::Identity() - a2.matrix();
+      const Mat3 A1 = skew(a1);
+      C.topRightCorner<3, 3>() += A1;
+      C.bottomLeftCorner<3, 3>() -= A1;
       C.bottomRightCorner<3, 3>().diagonal().array() += a0;
     }
     C *= dt;
