@@ -112,7 +112,8 @@ void initSlot(const LaneSlotModel& sm, LaneSlot& slot, const VecX& v, const std:
       for (int i = 0; i < 6; ++i)
 #pragma GCC unroll 6
         for (int j = 0; j <= i; ++j) slot.IA[sym(i, j)][l] += C(i, j);
-      const Vec6 Ca = C * a_w;
+      Vec6 Ca = C.rightCols<3>() * a_w.tail<3>();  // C a_w: a_w has no angular part
+      if (damping->force) Ca += damping->force[b];
       for (int i = 0; i < 6; ++i) slot.pA[i][l] -= Ca[i];
     }
   }
@@ -147,6 +148,7 @@ const VecX& abaAfterKinematics(const Model& model, Data& data, const VecX& v, co
     if (damping && damping->active[0]) {
       data.root_IA += damping->dtC[0];
       data.root_pA.noalias() -= damping->dtC[0] * a_w;
+      if (damping->force) data.root_pA -= damping->force[0];
     }
   }
   for (int s = 0; s < nslot; ++s) initSlot(sched[s], slots[s], v, fext, damping, a_w);

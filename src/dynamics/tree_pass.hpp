@@ -140,6 +140,9 @@ void bodyFrames(const Model& model, Data& data);
 struct ImplicitBodyDamping {
   const Mat6* dtC = nullptr;      // (nbody) dt C_b
   const char* active = nullptr;   // (nbody) whether dtC[b] is non-zero
+  // (nbody, may be null) external forces that are zero wherever active[b] is not, read only where it
+  // is: the simulator's contact forces, so that ABA need not gather every body's (pass no fext then).
+  const Vec6* force = nullptr;
 };
 
 // ABA's three passes once velocityKinematics has run for (q, v). extra_diag (nj, may be null) adds to

@@ -516,8 +516,9 @@ void step(const Simulator& sim, SimData& d, const VecX& q_desired) {
     s.tau[jt.v_index] = servo;  // corrected below by the implicit part
   }
 
-  const detail::ImplicitBodyDamping damping{d.damping_dtC.data(), d.body_touching.data()};
-  const VecX& qdd = detail::abaAfterKinematics(m, dyn, d.v, d.tau, &d.fext, d.extra_diag.data(), &damping);
+  // The contact forces are zero off the touching bodies, so they travel with the dampers.
+  const detail::ImplicitBodyDamping contact{d.damping_dtC.data(), d.body_touching.data(), d.fext.data()};
+  const VecX& qdd = detail::abaAfterKinematics(m, dyn, d.v, d.tau, nullptr, d.extra_diag.data(), &contact);
 
   // Sensors of this step's state.
   if (implicit)
