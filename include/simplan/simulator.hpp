@@ -108,17 +108,15 @@ class Simulator {
   // Model::jvertices as three coordinate arrays (axis 0, 1, 2), so that the plane test of a cluster's
   // vertices runs as vector arithmetic.
   const double* jvertexAxis(int axis) const { return jvertex_axis_[axis].data(); }
-  // Bounding boxes, in the joint frame, of each vertex cluster's vertices (Model::clusters) and of
-  // each body's. Vertices sampled on a face make flat clusters, for which a box rejects far more
-  // than a sphere does.
+  // Bounding boxes, in the joint frame, of each body's vertices and of each vertex cluster's
+  // (Model::clusters). Vertices sampled on a face make flat clusters, for which a box rejects far
+  // more than a sphere does. The cluster boxes are kept as six arrays (centre x, y, z, half x, y, z),
+  // padded by four entries, so that four clusters are tested against the planes at once.
   struct Box {
     Vec3 center = Vec3::Zero();
     Vec3 half = Vec3::Zero();  // half extents
   };
-  const std::vector<Box>& clusterBoxes() const { return cluster_box_; }
   const std::vector<Box>& bodyBoxes() const { return body_box_; }
-  // The cluster boxes as six arrays (centre x, y, z, half x, y, z), padded by four entries, so that
-  // four clusters are tested against the planes at once.
   const double* clusterBoxAxis(int k) const { return cluster_box_axis_[k].data(); }
   // Body pairs checked for self-collision: non-adjacent, not in the overlay's ignore list, and not
   // already intersecting at the neutral posture.
@@ -131,7 +129,7 @@ class Simulator {
   std::vector<char> env_collision_vertex_;
   std::array<int, 2> foot_body_{-1, -1};
   std::array<std::vector<double>, 3> jvertex_axis_;
-  std::vector<Box> cluster_box_, body_box_;
+  std::vector<Box> body_box_;
   std::array<std::vector<double>, 6> cluster_box_axis_;
   SelfCollisionPairs self_pairs_;
 };

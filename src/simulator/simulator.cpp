@@ -65,11 +65,10 @@ Simulator::Simulator(const Model& model, Environment env, SimOptions options)
     for (int v = begin; v < end; ++v) lo = lo.cwiseMin(model.jvertices[v]), hi = hi.cwiseMax(model.jvertices[v]);
     return Box{0.5 * (lo + hi), 0.5 * (hi - lo) + Vec3::Constant(1e-9)};
   };
-  for (const VertexCluster& cl : model.clusters) cluster_box_.push_back(boxOf(cl.begin, cl.end));
-  for (int k = 0; k < 6; ++k) {
-    cluster_box_axis_[k].assign(cluster_box_.size() + 4, 0.0);
-    for (size_t c = 0; c < cluster_box_.size(); ++c)
-      cluster_box_axis_[k][c] = k < 3 ? cluster_box_[c].center[k] : cluster_box_[c].half[k - 3];
+  for (auto& axis : cluster_box_axis_) axis.assign(model.clusters.size() + 4, 0.0);
+  for (size_t c = 0; c < model.clusters.size(); ++c) {
+    const Box box = boxOf(model.clusters[c].begin, model.clusters[c].end);
+    for (int k = 0; k < 3; ++k) cluster_box_axis_[k][c] = box.center[k], cluster_box_axis_[3 + k][c] = box.half[k];
   }
   for (const Body& body : model.bodies) body_box_.push_back(boxOf(body.vertex_begin, body.vertex_end));
   if (model.left_foot >= 0) foot_body_[0] = model.frames[model.left_foot].body;
