@@ -68,7 +68,7 @@ double median(std::vector<double> v) {
 
 json recordToJson(const GenerationRecord& r) {
   return {r.generation, r.rollouts, r.best, r.generation_best, r.generation_median, r.generation_feasible, r.seconds,
-          r.rollouts_per_second};
+          r.rollouts_per_second, r.genes, r.generation_rollouts};
 }
 
 GenerationRecord recordFromJson(const json& j) {
@@ -81,6 +81,7 @@ GenerationRecord recordFromJson(const json& j) {
   r.generation_feasible = j.at(5).get<int>();
   r.seconds = j.at(6).get<double>();
   r.rollouts_per_second = j.at(7).get<double>();
+  if (j.size() > 9) r.genes = j.at(8).get<int>(), r.generation_rollouts = j.at(9).get<long>();
   return r;
 }
 
@@ -111,10 +112,14 @@ struct Driver {
     return "";
   }
 
-  // How many of n points the rollout budget still allows.
+  // How many of n points the rollout budget still allows, at the rollouts per point seen so far (a
+  // robust evaluation costs one rollout per world it reached).
   size_t allowed(size_t n) const {
     if (opt.budget_rollouts <= 0) return n;
-    return static_cast<size_t>(std::clamp<long>(opt.budget_rollouts - s.rollouts, 0, static_cast<long>(n)));
+    const long left = opt.budget_rollouts - s.rollouts;
+    if (left <= 0) return 0;
+    const double per_point = s.evaluations > 0 ? double(s.rollouts) / s.evaluations : 1.0;
+    return static_cast<size_t>(std::clamp<long>(static_cast<long>(left / per_point), 1, static_cast<long>(n)));
   }
 
   // Evaluates x, folding the values into the best point; returns the values.
@@ -125,9 +130,15 @@ struct Driver {
     if (out.size() != x.size()) throw std::logic_error("batch function returned the wrong number of values");
     const double dt = std::chrono::duration<double>(Clock::now() - t0).count();
     std::vector<double> values(x.size());
+    long simulated = 0;
     for (size_t i = 0; i < x.size(); ++i) {
       values[i] = std::isfinite(out[i].f) ? out[i].f : std::numeric_limits<double>::max();
-      ++s.rollouts;
+      const int cost = std::max(1, out[i].rollouts);
+      s.rollouts += cost;
+      simulated += cost;
+      ++s.evaluations;
+      ++rec.genes;
+      rec.generation_rollouts += cost;
       if (out[i].feasible) {
         ++rec.generation_feasible;
         if (s.first_feasible_rollouts < 0) {
@@ -138,7 +149,7 @@ struct Driver {
       if (values[i] < s.best) s.best = values[i], s.best_x = x[i], s.best_feasible = out[i].feasible;
       addToElite(values[i], out[i].feasible, x[i]);
     }
-    rec.rollouts_per_second += dt > 0 ? x.size() / dt : 0;  // summed over calls, see endGeneration
+    rec.rollouts_per_second += dt > 0 ? simulated / dt : 0;  // summed over calls, see endGeneration
     return values;
   }
 
@@ -164,7 +175,7 @@ struct Driver {
     rec.generation_best = values.empty() ? 0 : *std::min_element(values.begin(), values.end());
     rec.generation_median = median(values);
     rec.seconds = elapsed();
-    rec.rollouts_per_second = eval_seconds > 0 ? values.size() / eval_seconds : 0;
+    rec.rollouts_per_second = eval_seconds > 0 ? rec.generation_rollouts / eval_seconds : 0;
     s.history.push_back(rec);
     if (!std::isfinite(stall_best) || s.best < stall_best - opt.stagnation_tolerance * std::abs(stall_best))
       stall_best = s.best, stall = 0;
@@ -181,6 +192,7 @@ struct Driver {
     j["population"] = opt.population;
     j["generations"] = s.generations;
     j["rollouts"] = s.rollouts;
+    j["evaluations"] = s.evaluations;
     j["seconds"] = elapsed();
     j["best"] = solvers::jsonNumber(s.best);
     j["best_x"] = solvers::toJson(s.best_x);
@@ -207,6 +219,7 @@ struct Driver {
     if (j.at("population").get<int>() != opt.population) mismatch("population");
     s.generations = j.at("generations").get<int>();
     s.rollouts = j.at("rollouts").get<long>();
+    s.evaluations = j.value("evaluations", s.rollouts);
     seconds_before = j.at("seconds").get<double>();
     s.best = solvers::numberFromJson(j.at("best"));
     s.best_x = solvers::vecFromJson(j.at("best_x"));

@@ -20,6 +20,7 @@ add_executable(simplan_tests
   nlp_test.cpp
   refine_test.cpp
   export_test.cpp
+  robustness_test.cpp
 )
 # Model identification (issue 6).
 target_sources(simplan_tests PRIVATE identify_test.cpp)

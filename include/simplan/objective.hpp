@@ -70,16 +70,27 @@ struct SmoothTerms {
   VecX g = VecX::Zero(kCount);
 };
 
+// What makes one rollout of a problem differ from its nominal rollout without a change of model: the
+// conditions of a robust scenario (robustness.hpp). The default is the nominal rollout.
+struct RolloutConditions {
+  // (nj, or empty for none) encoder offsets: a servo closes its loop on q + offset, so the joint
+  // holds q_d - offset, in the start hold as in the motion.
+  VecX joint_offset;
+  int latency_steps = 0;             // the targets reach the servos this many steps late
+  bool carry_start_anchors = false;  // the start hold's friction anchors carry into the motion
+};
+
 class MotionObjective {
  public:
   // Keeps references to `model` and `problem`; settles the start posture once.
-  MotionObjective(const Model& model, const Problem& problem);
+  MotionObjective(const Model& model, const Problem& problem, RolloutConditions conditions = {});
   ~MotionObjective();
 
   const Model& model() const { return model_; }
   const Problem& problem() const { return problem_; }
   const Simulator& simulator() const { return *sim_; }
   const GeneMap& genes() const { return genes_; }
+  const RolloutConditions& conditions() const { return conditions_; }
   int dim() const { return genes_.dim(); }
 
   // The settled start state every rollout begins from.
@@ -92,6 +103,11 @@ class MotionObjective {
   VecX straightGene(double tm) const;
 
   std::unique_ptr<SimData> makeRolloutData() const;
+  // For rollouts of one's own (replays): the start state of the exact simulator, with the conditions'
+  // start anchors; and the servos' target at step k of traj: commanded = traj at the step's time
+  // less the latency, servo = commanded less the encoder offsets.
+  void beginRollout(SimData& d) const { startRollout(*sim_, d, true); }
+  void servoTarget(const PostureTrajectory& traj, long k, double dt, VecX& commanded, VecX& servo) const;
   // Simulates the gene and scores it. `record`, when given, gets every step.
   RolloutTerms evaluate(const VecX& gene, SimData& d, Recording* record = nullptr) const;
   // Scores a trajectory directly (tests, replays).
@@ -107,7 +123,12 @@ class MotionObjective {
   const Problem& problem_;
   std::unique_ptr<Simulator> sim_, smooth_sim_;
   GeneMap genes_;
+  RolloutConditions conditions_;
   VecX q0_, v0_;
+  // The start hold's contact state at its end, for conditions_.carry_start_anchors.
+  std::vector<Vec3> start_anchor_;
+  std::vector<char> start_anchored_, start_body_touching_, start_cluster_touching_;
+  void startRollout(const Simulator& sim, SimData& d, bool exact) const;
   Pose start_root_;
   std::vector<int> foot_body_;
 };

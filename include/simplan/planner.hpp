@@ -13,7 +13,9 @@
 
 #include "simplan/objective.hpp"
 #include "simplan/refine.hpp"
+#include "simplan/robust_objective.hpp"
 #include "simplan/search.hpp"
+#include "simplan/thread_pool.hpp"
 
 namespace simplan {
 
@@ -33,6 +35,27 @@ struct PlanOptions {
   int ranks = 1;             // processes evaluating, for result.json
 };
 
+// Rollouts of (gene, world) tasks on a thread pool, every worker with its own data for every world.
+// A task travels as x = [gene; world], so that MPI's batches of points carry tasks unchanged.
+class WorldRollouts {
+ public:
+  WorldRollouts(const RobustObjective& objective, int threads);
+  int threads() const { return pool_.size(); }
+  static VecX encode(const VecX& gene, int world);
+  void operator()(const std::vector<VecX>& tasks, std::vector<Evaluation>& out);
+  // The world's exact rollout of one gene on the calling thread (worker 0's data).
+  RolloutTerms evaluate(const VecX& gene, int world);
+
+ private:
+  const RobustObjective& obj_;
+  ThreadPool pool_;
+  std::vector<std::vector<std::unique_ptr<SimData>>> data_;  // [worker][world]
+};
+
+// The racing options of a search algorithm: the fraction of a batch whose ranking it uses (paper-ea's
+// elite 30%, CMA-ES's parents half of each generation), unless the problem sets robustness.racing_keep.
+RacingOptions racingOptionsOf(const RobustnessSettings& settings, const std::string& algorithm);
+
 struct PlanResult {
   SearchSummary search;
   RolloutTerms best;         // the best gene's rollout
@@ -40,6 +63,10 @@ struct PlanResult {
   int threads = 1;
   RolloutTerms stage1_best;  // before stage 2
   std::optional<RefineResult> stage2;
+  // Robust planning: the best gene's score over the ensemble, and each world's rollout of it.
+  int worlds = 1;
+  Evaluation robust;
+  std::vector<RolloutTerms> world_terms;
 };
 
 PlanResult plan(const MotionObjective& objective, const PlanOptions& options);

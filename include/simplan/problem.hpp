@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "simplan/model.hpp"
+#include "simplan/robustness.hpp"
 #include "simplan/simulator.hpp"
 #include "simplan/trajectory.hpp"
 
@@ -124,6 +125,7 @@ struct Problem {
   ObjectiveParams objective;
   SearchSettings search;
   RefineSettings refine;
+  RobustnessSettings robustness;  // the ensemble of perturbed worlds a gene is scored on
 };
 
 // Reads the robot-independent part; readProblem() resolves joint names against `model`.

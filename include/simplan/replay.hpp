@@ -77,6 +77,11 @@ ReplayResult replayInMujoco(const MotionObjective& objective, const TargetFuncti
 // objective's settle rule), or t_m + settle_time when that rollout stopped at a hard limit.
 ReplayResult replayGeneInMujoco(const MotionObjective& objective, const VecX& gene, const ReplayOptions& options = {});
 
+// simplan alone: `objective`'s own rollout of a gene (its model, latency, offsets and start anchors)
+// for `steps` steps, judged as a replay judges an engine.
+EngineReplay judgeGene(const MotionObjective& objective, const VecX& gene, long steps, SimData& d,
+                       const ReplayOptions& options = {});
+
 // replay.csv and replay.json into dir (created), atomically. `info` is merged into the JSON's top level.
 void writeReplay(const MotionObjective& objective, const ReplayResult& result, const std::string& dir,
                  const std::string& info_json = "{}");

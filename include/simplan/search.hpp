@@ -23,6 +23,7 @@ namespace simplan {
 struct Evaluation {
   double f = 0;           // to minimize
   bool feasible = false;  // meets the caller's feasibility criterion
+  int rollouts = 1;       // simulations it took (robust planning: worlds rolled out); counts toward budgets
 };
 
 // Evaluates every x (each in [0, 1]^n) into out (resized by the callee to x.size()).
@@ -36,13 +37,15 @@ struct GenerationRecord {
   int generation_feasible = 0;  // feasible genes in this generation
   double seconds = 0;        // wall time so far (over resumed runs too)
   double rollouts_per_second = 0;  // of this generation
+  int genes = 0;                   // evaluated in this generation
+  long generation_rollouts = 0;    // their rollouts (more than genes when each is scored in several worlds)
 };
 
 struct SearchOptions {
   std::string algorithm = "paper-ea";
   unsigned long long seed = 1;
   int population = 0;        // 0: the algorithm's default (paper-ea 1024, cmaes 64, nlopt: its own)
-  long budget_rollouts = 0;  // 0: unlimited; the last generation is cut to fit
+  long budget_rollouts = 0;  // 0: unlimited; the last generation is cut to fit (Evaluation::rollouts)
   double budget_seconds = 0; // 0: unlimited; checked between generations
   int stagnation_generations = 30;     // 0: never stop on stagnation
   double stagnation_tolerance = 1e-6;  // relative improvement of the best that counts
@@ -60,7 +63,8 @@ struct SearchSummary {
   std::string algorithm;
   std::string stop_reason;   // "budget (rollouts)", "budget (seconds)", "stagnation", "converged", ...
   int generations = 0;
-  long rollouts = 0;
+  long rollouts = 0;         // simulations, Evaluation::rollouts summed
+  long evaluations = 0;      // points evaluated
   double best = 0;
   VecX best_x;
   bool best_feasible = false;

@@ -16,32 +16,15 @@ namespace simplan::cli {
 
 namespace {
 
-// The genes' rollouts on this process's threads, as plan() evaluates them.
-class LocalRollouts {
- public:
-  LocalRollouts(const MotionObjective& obj, int threads)
-      : obj_(obj), pool_(threads), data_(perWorker(pool_, [&] { return obj.makeRolloutData(); })) {}
-  void operator()(const std::vector<VecX>& x, std::vector<Evaluation>& out) {
-    out.assign(x.size(), Evaluation{});
-    pool_.parallelFor(static_cast<int>(x.size()), [&](int i, int worker) {
-      const RolloutTerms t = obj_.evaluate(x[i], *data_[worker]);
-      out[i] = Evaluation{t.objective, t.feasible};
-    });
-  }
-
- private:
-  const MotionObjective& obj_;
-  ThreadPool pool_;
-  std::vector<std::unique_ptr<SimData>> data_;
-};
-
 // A rank other than 0: the same objective, its share of every generation, nothing written.
 int servePlan(const PlanArgs& args, MpiEvaluator& mpi) {
   try {
     const Model model = loadRobot(robotPathOf(args.problem), {});
     const Problem problem = readProblem(args.problem, model);
     const MotionObjective objective(model, problem);
-    LocalRollouts local(objective, args.threads);
+    const unsigned long long seed = args.seed >= 0 ? static_cast<unsigned long long>(args.seed) : problem.search.seed;
+    const RobustObjective robust(objective, ensembleSeed(problem, seed));
+    WorldRollouts local(robust, args.threads);
     mpi.serve([&](const std::vector<VecX>& x, std::vector<Evaluation>& out) { local(x, out); });
   } catch (const std::exception& e) {
     // Rank 0 would wait for this rank's share forever.
@@ -91,7 +74,16 @@ int runPlan(const PlanArgs& args) {
   // Stage 2 (inside plan()) and the outputs are rank 0's alone: the other ranks only evaluate
   // stage 1's generations, and may go now.
   mpi.release();
-  std::cout << "best objective " << r.best.objective << " (" << (r.best.feasible ? "feasible" : "infeasible")
+  if (r.worlds > 1) {
+    int feasible = 0;
+    for (const RolloutTerms& t : r.world_terms) feasible += t.feasible ? 1 : 0;
+    std::cout << "robust objective " << r.robust.f << " (" << (r.robust.feasible ? "feasible" : "infeasible") << ", "
+              << feasible << " of " << r.worlds << " worlds feasible, " << toString(problem.robustness.aggregate)
+              << "), " << static_cast<double>(r.search.rollouts) / std::max(1L, r.search.evaluations)
+              << " rollouts per gene\n";
+  }
+  std::cout << (r.worlds > 1 ? "nominal world: objective " : "best objective ") << r.best.objective << " ("
+            << (r.best.feasible ? "feasible" : "infeasible")
             << "), t_m " << r.best.duration << " s, " << r.search.rollouts << " rollouts in " << r.search.wall_seconds
             << " s on " << (mpi.size() > 1 ? std::to_string(mpi.size()) + " ranks x " : std::string()) << r.threads
             << " threads, stopped by " << r.search.stop_reason << "\n";
@@ -104,6 +96,18 @@ int runPlan(const PlanArgs& args) {
               << r.stage2->rollouts << " rollouts in " << r.stage2->wall_seconds << " s\n";
   std::cout << "wrote " << args.out << "/result.json, history.csv, best_trajectory.csv\n";
   writeRunExtras(args.out, !args.no_pictures, args.quiet);
+  const RobustnessSettings& st = problem.robustness;
+  if (!args.no_robustness &&
+      (!st.perturbations.empty() || st.drag_anchor_probability > 0 || st.carry_start_anchors_probability > 0)) {
+    RobustnessArgs ra;
+    ra.run_dir = args.out;
+    ra.problem = args.problem;
+    ra.scenarios = args.robustness_scenarios;
+    ra.threads = args.threads;
+    ra.no_pictures = args.no_pictures;
+    ra.quiet = args.quiet;
+    writeRobustnessCheck(ra);
+  }
   return 0;
 }
 

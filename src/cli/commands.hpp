@@ -80,6 +80,8 @@ struct PlanArgs {
   bool refine = false;
   int refine_seeds = -1;          // < 0: the problem's
   bool no_pictures = false;       // skip the PNG plots, the snapshot strip and the viewer
+  bool no_robustness = false;     // skip the robustness check at the end
+  int robustness_scenarios = 50;
 };
 int runPlan(const PlanArgs& args);
 
@@ -218,5 +220,27 @@ struct ReplayArgs {
   bool no_pictures = false;         // skip the PNG plots (matlab_export/simplan_replay_plots.m)
 };
 int runReplay(const ReplayArgs& args);
+
+}  // namespace simplan::cli
+
+namespace simplan::cli {
+
+struct RobustnessArgs {
+  std::string run_dir;
+  std::string problem;      // default: the run's
+  std::string ranges;       // a YAML file whose robustness section replaces the problem's
+  int scenarios = 50;
+  long long seed = -1;      // < 0: fresh, from the run's seed
+  int threads = 0;
+  bool no_mujoco = false;
+  bool no_pictures = false;
+  bool quiet = false;
+};
+int runRobustness(const RobustnessArgs& args);
+
+// The robustness check of a run folder's motion (after plan, or by simplan robustness): robustness.csv,
+// robustness.json and robustness.png in the folder, and the `robustness` section of its result.json.
+// Prints one line of what it found.
+void writeRobustnessCheck(const RobustnessArgs& args);
 
 }  // namespace simplan::cli

@@ -80,6 +80,10 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   plan_cmd->add_flag("--no-pictures", plan.no_pictures,
                      "write no PNG plots, snapshot strip or viewer (run.mat is still written)");
+  plan_cmd->add_flag("--no-robustness", plan.no_robustness,
+                     "skip the robustness check at the end (simplan robustness on fresh worlds and in MuJoCo)");
+  plan_cmd->add_option("--robustness-scenarios", plan.robustness_scenarios, "fresh worlds of the final check")
+      ->check(CLI::Range(1, 100000));
 
   simplan::cli::RefineArgs refine;
   auto* refine_cmd = app.add_subcommand("refine", "stage 2: refine a planning run's best genes with Ipopt");
@@ -126,6 +130,19 @@ int main(int argc, char** argv) {
   render_cmd->add_option("--elevation", ren.elevation, "camera elevation [deg]")->check(CLI::Range(1.0, 89.0));
   render_cmd->add_option("--fps", ren.fps, "frames per second kept in the viewer")->check(CLI::PositiveNumber);
   render_cmd->add_flag("--plots", ren.plots, "also the PNG plots (matlab_export/*.m in octave-cli)");
+
+  simplan::cli::RobustnessArgs rob;
+  auto* rob_cmd = app.add_subcommand("robustness", "a planning run's motion on fresh perturbed worlds and in MuJoCo");
+  rob_cmd->add_option("run_dir", rob.run_dir, "a planning run's output folder")->required();
+  rob_cmd->add_option("--scenarios", rob.scenarios, "fresh worlds to roll the motion out in")->check(CLI::Range(1, 100000));
+  rob_cmd->add_option("--seed", rob.seed, "seed of the worlds (default: fresh, one the run's search never used)")
+      ->check(kNonNegative);
+  rob_cmd->add_option("--ranges", rob.ranges, "a YAML file whose robustness section replaces the problem's ranges");
+  rob_cmd->add_option("--problem", rob.problem, "problem YAML (default: the run's)");
+  rob_cmd->add_option("--threads", rob.threads, "worker threads (default: all cores)")->check(kNonNegative);
+  rob_cmd->add_flag("--no-mujoco", rob.no_mujoco, "skip the MuJoCo replay");
+  rob_cmd->add_flag("--no-pictures", rob.no_pictures, "write no robustness.png");
+  rob_cmd->add_flag("--quiet", rob.quiet, "only the line of what it found");
 
   simplan::cli::ReplayArgs rep;
   auto* replay_cmd = app.add_subcommand("replay", "replay a planning run's motion in MuJoCo and compare it with simplan's");
@@ -232,6 +249,7 @@ int main(int argc, char** argv) {
     if (*export_cmd) return simplan::cli::runExport(exp);
     if (*render_cmd) return simplan::cli::runRender(ren);
     if (*replay_cmd) return simplan::cli::runReplay(rep);
+    if (*rob_cmd) return simplan::cli::runRobustness(rob);
     if (*bref_cmd) return simplan::cli::runBenchRefine(bref);
     if (*brol_cmd) return simplan::cli::runBenchRollouts(brol);
     if (*bsearch_cmd) return simplan::cli::runBenchSearch(bsearch);

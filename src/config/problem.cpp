@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "config/environment.hpp"
+#include "config/robustness.hpp"
 #include "config/yaml_reader.hpp"
 
 namespace simplan {
@@ -71,7 +72,7 @@ Problem readProblem(const std::string& path, const Model& m) {
   const YamlReader r(path);
   const YAML::Node& root = r.root();
   r.checkKeys(root, "", {"robot", "environment", "simulation", "start", "goal", "search_space", "objective",
-                         "search", "refine"});
+                         "search", "refine", "robustness"});
   Problem p;
   p.path = path;
   if (!root["robot"]) r.fail(root, "robot", "missing: the problem must name its robot");
@@ -264,6 +265,7 @@ Problem readProblem(const std::string& path, const Model& m) {
     if (s["tolerance"]) rs.tolerance = positive(r, s["tolerance"], "refine.tolerance");
     if (s["max_seconds"]) rs.max_seconds = nonNegative(r, s["max_seconds"], "refine.max_seconds");
   }
+  if (const auto s = root["robustness"]) config::readRobustness(r, s, m, p.robustness);
   return p;
 }
 

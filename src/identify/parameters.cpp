@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "config/yaml_reader.hpp"
+#include "identify/parameter_names.hpp"
 #include "model/overlay.hpp"
 #include "simplan/error.hpp"
 #include "simplan/identify.hpp"
@@ -58,13 +59,16 @@ int indexOf(const std::vector<std::string>& v, const std::string& s) {
   return -1;
 }
 
+}  // namespace
+
 // Groups: name -> list of patterns. Link groups hold bodies (a pattern must name the link that
 // carries a body: a link merged into its parent has no inertia of its own any more).
-void readGroups(const YamlReader& r, const YAML::Node& root, const Model& m, ParameterSet& set) {
+void readParameterGroups(const YamlReader& r, const YAML::Node& root, const Model& m, ParameterSet& set,
+                         const std::string& prefix) {
   if (const auto lg = root["link_groups"]) {
-    r.requireMap(lg, "link_groups");
+    r.requireMap(lg, prefix + "link_groups");
     for (const auto& kv : lg) {
-      const std::string name = kv.first.as<std::string>(), key = "link_groups." + name;
+      const std::string name = kv.first.as<std::string>(), key = prefix + "link_groups." + name;
       std::vector<int> bodies;
       for (const std::string& pat : r.toStringList(kv.second, key)) {
         bool hit = false;
@@ -86,9 +90,9 @@ void readGroups(const YamlReader& r, const YAML::Node& root, const Model& m, Par
     }
   }
   if (const auto jg = root["joint_groups"]) {
-    r.requireMap(jg, "joint_groups");
+    r.requireMap(jg, prefix + "joint_groups");
     for (const auto& kv : jg) {
-      const std::string name = kv.first.as<std::string>(), key = "joint_groups." + name;
+      const std::string name = kv.first.as<std::string>(), key = prefix + "joint_groups." + name;
       std::vector<int> joints;
       for (const std::string& pat : r.toStringList(kv.second, key)) {
         bool hit = false;
@@ -106,12 +110,11 @@ void readGroups(const YamlReader& r, const YAML::Node& root, const Model& m, Par
 }
 
 // Resolves a parameter name (forms: docs/formats.md) against the model and the groups.
-ParameterDef parseName(const YamlReader& r, const YAML::Node& at, const std::string& name, const Model& m,
-                       const ParameterSet& set) {
+ParameterDef parseParameterName(const YamlReader& r, const YAML::Node& at, const std::string& name, const Model& m,
+                                const ParameterSet& set, const std::string& key) {
   ParameterDef p;
   p.name = name;
   p.line = YamlReader::line(at);
-  const std::string key = "parameters." + name;
   std::vector<std::string> part;
   splitDots(name, part);
   const std::string& head = part[0];
@@ -162,6 +165,17 @@ ParameterDef parseName(const YamlReader& r, const YAML::Node& at, const std::str
   p.initial = currentValue(m, set, p);
   p.prior_mean = p.initial;
   return p;
+}
+
+namespace {
+
+ParameterDef parseName(const YamlReader& r, const YAML::Node& at, const std::string& name, const Model& m,
+                       const ParameterSet& set) {
+  return parseParameterName(r, at, name, m, set, "parameters." + name);
+}
+
+void readGroups(const YamlReader& r, const YAML::Node& root, const Model& m, ParameterSet& set) {
+  readParameterGroups(r, root, m, set, "");
 }
 
 void checkUnique(const YamlReader& r, const YAML::Node& at, const ParameterSet& set, const std::string& name) {

@@ -81,8 +81,11 @@ GeneMap buildGeneMap(const Model& m, const Problem& p) {
   return g;
 }
 
-MotionObjective::MotionObjective(const Model& model, const Problem& problem)
-    : model_(model), problem_(problem) {
+MotionObjective::MotionObjective(const Model& model, const Problem& problem, RolloutConditions conditions)
+    : model_(model), problem_(problem), conditions_(std::move(conditions)) {
+  if (conditions_.joint_offset.size() == 0) conditions_.joint_offset = VecX::Zero(model.nj());
+  if (conditions_.joint_offset.size() != model.nj()) throw Error("", 0, "joint_offset", "expected one offset per joint");
+  if (conditions_.latency_steps < 0) throw Error("", 0, "latency_steps", "must not be negative");
   if (!model.floating_base) throw Error(problem.path, 0, "robot", "the planner needs a floating-base robot");
   sim_ = std::make_unique<Simulator>(model, problem.environment, problem.sim);
   SimOptions smooth = problem.sim;
@@ -94,9 +97,14 @@ MotionObjective::MotionObjective(const Model& model, const Problem& problem)
   SimData d(*sim_);
   reset(*sim_, d, configurationOnGround(model, problem.start_joints, problem.start_pitch, 0), VecX::Zero(model.nv));
   const long n = std::lround(problem.start_settle_time / problem.sim.dt);
-  for (long k = 0; k < n; ++k) step(*sim_, d, problem.start_joints);
+  const VecX hold = problem.start_joints - conditions_.joint_offset;
+  for (long k = 0; k < n; ++k) step(*sim_, d, hold);
   q0_ = d.q;
   v0_ = d.v;
+  start_anchor_ = d.anchor;
+  start_anchored_ = d.anchored;
+  start_body_touching_ = d.body_touching;
+  start_cluster_touching_ = d.cluster_touching;
   start_root_ = rootPose(q0_);
 }
 
@@ -151,6 +159,23 @@ RolloutTerms MotionObjective::evaluate(const VecX& gene, SimData& d, Recording* 
   return evaluate(trajectory(gene), d, record);
 }
 
+void MotionObjective::servoTarget(const PostureTrajectory& traj, long k, double dt, VecX& commanded, VecX& servo) const {
+  // Before its first target arrives a late servo still holds the start posture, which is traj(0).
+  traj.at(std::max(0L, k - conditions_.latency_steps) * dt, commanded);
+  servo = commanded - conditions_.joint_offset;
+}
+
+void MotionObjective::startRollout(const Simulator& sim, SimData& d, bool exact) const {
+  reset(sim, d, q0_, v0_);
+  // The anchors belong to the exact simulator's start hold; the smoothed one drags its own.
+  if (exact && conditions_.carry_start_anchors) {
+    d.anchor = start_anchor_;
+    d.anchored = start_anchored_;
+    d.body_touching = start_body_touching_;
+    d.cluster_touching = start_cluster_touching_;
+  }
+}
+
 namespace {
 
 double barrierSum(const auto& abs_values, const Limit& l) {
@@ -179,8 +204,8 @@ RolloutTerms MotionObjective::evaluate(const PostureTrajectory& traj, SimData& d
   const long rest_needed = std::max(1L, std::lround(sp.rest_window / dt));
   long rest_steps = 0;
 
-  reset(sim, d, q0_, v0_);
-  VecX qd(nj), q_before, v_before(m.nv);
+  startRollout(sim, d, true);
+  VecX qd(nj), servo(nj), q_before, v_before(m.nv);
   const Eigen::Quaterniond start_rot(start_root_.R), goal_rot(problem_.goal_root.R);
   double sum_tau2 = 0, sum_w2 = 0, pe = 0, pf = 0, pc = 0;
   const bool worst = op.accumulation == PenaltyAccumulation::Worst;
@@ -188,12 +213,12 @@ RolloutTerms MotionObjective::evaluate(const PostureTrajectory& traj, SimData& d
   bool rested = false;
   for (; k < n_max; ++k) {
     const double t = k * dt;
-    traj.at(t, qd);
+    servoTarget(traj, k, dt, qd, servo);
     // Torques, velocities and wrenches are taken at the start of the step, as the sensors report
     // them (and the trajectory CSV records them).
     v_before = d.v;
     if (record) q_before = d.q;
-    step(sim, d, qd);
+    step(sim, d, servo);
     if (record) record->add(t, qd, q_before, v_before, d.sensors);
     const Sensors& s = d.sensors;
 
@@ -314,16 +339,16 @@ SmoothTerms MotionObjective::evaluateSmooth(const VecX& gene, SimData& d, Record
   const int nj = m.nj();
   const double total = traj.duration() + problem_.space.settle_time;
   const long n = std::max(1L, std::lround(total / dt));
-  reset(sim, d, q0_, v0_);
-  VecX qd(nj), q_before, v_before(m.nv);
+  startRollout(sim, d, false);
+  VecX qd(nj), servo(nj), q_before, v_before(m.nv);
   double sum_tau2 = 0, sum_w2 = 0, ej = 0, ef = 0, depth = 0, pf = 0;
   const bool worst = op.accumulation == PenaltyAccumulation::Worst;
   for (long k = 0; k < n; ++k) {
     const double t = k * dt;
-    traj.at(t, qd);
+    servoTarget(traj, k, dt, qd, servo);
     v_before = d.v;
     if (record) q_before = d.q;
-    step(sim, d, qd);
+    step(sim, d, servo);
     if (record) record->add(t, qd, q_before, v_before, d.sensors);
     const Sensors& s = d.sensors;
     sum_tau2 += s.tau.tail(nj).squaredNorm() / nj * dt;

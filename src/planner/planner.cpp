@@ -140,29 +140,93 @@ void writeRunFolder(const MotionObjective& obj, const std::string& dir_name, con
   writeFileAtomically((dir / "result.json").string(), result.dump(2) + "\n");
 }
 
+// What the run planned against: the ensemble and the best gene in each of its worlds.
+json ensembleJson(const RobustObjective& robust, const RacingOptions& racing, const PlanResult& r) {
+  const RobustnessSettings& st = robust.settings();
+  json worlds = json::array();
+  for (int k = 0; k < robust.size(); ++k) {
+    const RolloutTerms& t = r.world_terms[k];
+    json values = json::object();
+    for (const auto& [name, v] : robust.scenario(k).values) values[name] = v;
+    worlds.push_back({{"objective", t.objective}, {"feasible", t.feasible}, {"root_distance", t.root_distance},
+                      {"root_rotation", t.root_rotation}, {"stop_reason", t.stop_reason},
+                      {"anchor", robust.scenario(k).anchor == AnchorMode::Drag ? "drag" : "reset"},
+                      {"carry_start_anchors", robust.scenario(k).carry_start_anchors}, {"values", values}});
+  }
+  int feasible = 0;
+  for (const RolloutTerms& t : r.world_terms) feasible += t.feasible ? 1 : 0;
+  return {{"worlds", robust.size()},
+          {"aggregate", toString(st.aggregate)},
+          {"cvar_fraction", st.cvar_fraction},
+          {"feasible_fraction", st.feasible_fraction},
+          {"racing", racing.racing && robust.size() > 1},
+          {"racing_keep", racing.keep},
+          {"objective", r.robust.f},
+          {"feasible", r.robust.feasible},
+          {"feasible_worlds", feasible},
+          {"per_world", worlds}};
+}
+
 }  // namespace
 
+WorldRollouts::WorldRollouts(const RobustObjective& obj, int threads) : obj_(obj), pool_(threads) {
+  data_ = perWorker(pool_, [&] {
+    std::vector<std::unique_ptr<SimData>> worlds;
+    for (int k = 0; k < obj.size(); ++k) worlds.push_back(obj.world(k).makeRolloutData());
+    return worlds;
+  });
+}
+
+VecX WorldRollouts::encode(const VecX& gene, int world) {
+  VecX x(gene.size() + 1);
+  x << gene, static_cast<double>(world);
+  return x;
+}
+
+void WorldRollouts::operator()(const std::vector<VecX>& tasks, std::vector<Evaluation>& out) {
+  out.assign(tasks.size(), Evaluation{});
+  pool_.parallelFor(static_cast<int>(tasks.size()), [&](int i, int worker) {
+    const VecX& x = tasks[i];
+    const int k = static_cast<int>(x[x.size() - 1]);
+    if (k < 0 || k >= obj_.size()) throw std::logic_error("a task names a world the objective does not have");
+    const RolloutTerms t = obj_.world(k).evaluate(VecX(x.head(x.size() - 1)), *data_[worker][k]);
+    out[i] = Evaluation{t.objective, t.feasible, 1};
+  });
+}
+
+RolloutTerms WorldRollouts::evaluate(const VecX& gene, int world) { return obj_.world(world).evaluate(gene, *data_[0][world]); }
+
+RacingOptions racingOptionsOf(const RobustnessSettings& st, const std::string& algorithm) {
+  RacingOptions r;
+  r.racing = st.racing;
+  r.keep = st.racing_keep > 0 ? st.racing_keep : algorithm == "cmaes" ? 0.5 : 0.3;
+  return r;
+}
+
 PlanResult plan(const MotionObjective& obj, const PlanOptions& options) {
-  ThreadPool pool(options.threads);
-  const auto data = perWorker(pool, [&] { return obj.makeRolloutData(); });
+  const RobustObjective robust(obj, ensembleSeed(obj.problem(), options.search.seed));
+  WorldRollouts rollouts(robust, options.threads);
 
   SearchOptions so = options.search;
   if (!options.out_dir.empty()) {
     std::filesystem::create_directories(options.out_dir);
     so.checkpoint = (std::filesystem::path(options.out_dir) / "checkpoint.json").string();
   }
-  const BatchFunction local = [&](const std::vector<VecX>& x, std::vector<Evaluation>& out) {
-    out.assign(x.size(), Evaluation{});
-    pool.parallelFor(static_cast<int>(x.size()), [&](int i, int worker) {
-      const RolloutTerms t = obj.evaluate(x[i], *data[worker]);
-      out[i] = Evaluation{t.objective, t.feasible};
-    });
+  const BatchFunction local = [&](const std::vector<VecX>& x, std::vector<Evaluation>& out) { rollouts(x, out); };
+  // Every round of a robust batch goes to this process's threads, or through the caller's
+  // distribution (MPI) with the tasks encoded as points.
+  const TaskFunction run = [&](const std::vector<VecX>& genes, const std::vector<WorldTask>& tasks,
+                               std::vector<Evaluation>& out) {
+    std::vector<VecX> x;
+    x.reserve(tasks.size());
+    for (const WorldTask& t : tasks) x.push_back(WorldRollouts::encode(genes[t.gene], t.world));
+    if (options.distribute) options.distribute(x, out, local);
+    else local(x, out);
   };
-  const BatchFunction batch =
-      options.distribute ? BatchFunction([&](const std::vector<VecX>& x, std::vector<Evaluation>& out) {
-        options.distribute(x, out, local);
-      })
-                         : local;
+  const RacingOptions racing = racingOptionsOf(robust.settings(), so.algorithm);
+  const BatchFunction batch = [&](const std::vector<VecX>& x, std::vector<Evaluation>& out) {
+    evaluateBatch(robust, x, run, racing, out);
+  };
 
   // The best gene's terms, for the progress line: evaluated again when the best changes (one rollout
   // per improvement, deterministic, so resumed and uninterrupted runs print the same).
@@ -171,7 +235,7 @@ PlanResult plan(const MotionObjective& obj, const PlanOptions& options) {
   so.on_generation = [&](const GenerationRecord& rec, const VecX& best_x) {
     if (!options.progress) return;
     if (shown_gene.size() != best_x.size() || shown_gene != best_x) {
-      shown = obj.evaluate(best_x, *data[0]);
+      shown = rollouts.evaluate(best_x, 0);
       shown_gene = best_x;
     }
     std::string remaining;
@@ -184,17 +248,29 @@ PlanResult plan(const MotionObjective& obj, const PlanOptions& options) {
       remaining += std::to_string(left) + " rollouts left (~" + std::to_string(static_cast<long>(eta)) + " s)";
     }
     if (remaining.empty()) remaining = "until stagnation";
-    std::fprintf(stderr, "gen %4d  best %s  | %d feasible of gen, %.0f rollouts/s, %ld rollouts, %.1f s, %s\n",
-                 rec.generation, termsLine(shown).c_str(), rec.generation_feasible, rec.rollouts_per_second,
-                 rec.rollouts, rec.seconds, remaining.c_str());
+    char worlds[96] = "";
+    if (robust.size() > 1)
+      std::snprintf(worlds, sizeof worlds, " | %d worlds, %.2f rollouts/gene", robust.size(),
+                    rec.genes > 0 ? double(rec.generation_rollouts) / rec.genes : 0.0);
+    std::fprintf(stderr, "gen %4d  best %s%s%s  | %d feasible of gen, %.0f rollouts/s, %ld rollouts, %.1f s, %s\n",
+                 rec.generation, robust.size() > 1 ? "nominal " : "", termsLine(shown).c_str(), worlds,
+                 rec.generation_feasible, rec.rollouts_per_second, rec.rollouts, rec.seconds, remaining.c_str());
   };
 
   PlanResult result;
-  result.threads = pool.size();
+  result.threads = rollouts.threads();
+  result.worlds = robust.size();
   result.search = minimize(obj.dim(), batch, so);
   result.best_gene = result.search.best_x;
-  result.best = obj.evaluate(result.best_gene, *data[0]);
+  result.best = rollouts.evaluate(result.best_gene, 0);
   result.stage1_best = result.best;
+  // The best gene's score over every world, without racing.
+  const auto robustOf = [&](const VecX& gene) {
+    std::vector<Evaluation> e;
+    evaluateBatch(robust, {gene}, run, RacingOptions{false, 1.0}, e);
+    return e[0];
+  };
+  result.robust = robustOf(result.best_gene);
 
   if (options.refine) {
     std::vector<VecX> seeds;
@@ -205,11 +281,17 @@ PlanResult plan(const MotionObjective& obj, const PlanOptions& options) {
     ro.threads = options.threads;
     ro.progress = options.progress;
     result.stage2 = refine(obj, seeds, ro);
-    if (result.stage2->best_terms.objective < result.best.objective) {
+    // Stage 2 refines the nominal objective; with an ensemble its gene must also score better there.
+    const Evaluation refined = robust.size() > 1 ? robustOf(result.stage2->best_gene) : Evaluation{};
+    if (result.stage2->best_terms.objective < result.best.objective &&
+        (robust.size() == 1 || refined.f < result.robust.f)) {
       result.best_gene = result.stage2->best_gene;
       result.best = result.stage2->best_terms;
+      if (robust.size() > 1) result.robust = refined;
     }
   }
+  if (robust.size() == 1) result.robust = Evaluation{result.best.objective, result.best.feasible, 1};
+  for (int k = 0; k < robust.size(); ++k) result.world_terms.push_back(rollouts.evaluate(result.best_gene, k));
 
   if (!options.out_dir.empty()) {
     json j = runJson(obj, result.best_gene, result.best);
@@ -230,6 +312,9 @@ PlanResult plan(const MotionObjective& obj, const PlanOptions& options) {
     for (const auto& e : s.elite)
       j["elite"].push_back({{"objective", e.f}, {"feasible", e.feasible},
                             {"gene", std::vector<double>(e.x.data(), e.x.data() + e.x.size())}});
+    j["evaluations"] = s.evaluations;
+    j["rollouts_per_gene"] = s.evaluations > 0 ? double(s.rollouts) / s.evaluations : 0.0;
+    j["ensemble"] = ensembleJson(robust, racing, result);
     j["stage1"] = {{"objective", result.stage1_best.objective}, {"feasible", result.stage1_best.feasible}};
     if (result.stage2) j["stage2"] = stage2Json(*result.stage2);
     writeRunFolder(obj, options.out_dir, result.best_gene, j, &result.search.history);

@@ -283,6 +283,34 @@ ReplayResult replayInMujoco(const MotionObjective& obj, const TargetFunction& ta
   return r;
 }
 
+EngineReplay judgeGene(const MotionObjective& obj, const VecX& gene, long steps, SimData& d, const ReplayOptions& options) {
+  const PostureTrajectory traj = obj.trajectory(gene);
+  const Simulator& sim = obj.simulator();
+  const Model& m = obj.model();
+  const double dt = sim.options().dt;
+  Judge judge(obj, traj.duration(), options);
+  EngineReplay e;
+  obj.beginRollout(d);
+  VecX qd(m.nj()), servo(m.nj()), target(m.nj());
+  Sample s;
+  for (long k = 0; k < steps; ++k) {
+    obj.servoTarget(traj, k, dt, qd, servo);
+    servoTargets(m, servo, target);
+    s.root = rootPose(d.q);
+    s.q = d.q.tail(m.nj());
+    tracking(target, s.q, s);
+    step(sim, d, servo);
+    judge.observe(k * dt, s, e);
+    if (!d.q.allFinite() || !d.v.allFinite()) {
+      e.diverged = true;
+      judge.fall(k * dt, "the simulation diverged", e);
+      break;
+    }
+  }
+  judge.finish(d.q, d.v, e);
+  return e;
+}
+
 ReplayResult replayGeneInMujoco(const MotionObjective& obj, const VecX& gene, const ReplayOptions& options) {
   const PostureTrajectory traj = obj.trajectory(gene);
   auto d = obj.makeRolloutData();

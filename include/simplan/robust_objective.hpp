@@ -1,0 +1,74 @@
+#pragma once
+// The objective of robust planning: one gene scored in K worlds (robustness.hpp), each a
+// MotionObjective of its own perturbed model, problem and rollout conditions. World 0 is the nominal
+// objective the RobustObjective was built from; the others are owned here. Immutable after
+// construction and shared read-only by every thread, like MotionObjective.
+//
+// evaluateBatch() scores a batch of genes with racing (docs/robustness.md): every gene's nominal
+// rollout first, then the other worlds only while the gene can still rank among the best `keep`
+// fraction of the batch. Each round of rollouts goes through the caller's task function, so that the
+// planner can run it on its threads or across MPI ranks; every decision depends on rollout values
+// alone, so the result does not depend on how the rounds were run.
+#include <memory>
+#include <vector>
+
+#include "simplan/objective.hpp"
+#include "simplan/robustness.hpp"
+#include "simplan/search.hpp"
+
+namespace simplan {
+
+class RobustObjective {
+ public:
+  // The problem's ensemble (problem.robustness) drawn from `seed`; scenario 0 is `nominal` itself.
+  RobustObjective(const MotionObjective& nominal, unsigned long long seed);
+  // Given scenarios; with include_nominal world 0 is `nominal` and `scenarios` follow it.
+  RobustObjective(const MotionObjective& nominal, std::vector<Scenario> scenarios, bool include_nominal);
+  ~RobustObjective();
+
+  int size() const { return static_cast<int>(worlds_.size()); }
+  const MotionObjective& nominal() const { return *worlds_[0]; }
+  const MotionObjective& world(int k) const { return *worlds_[k]; }
+  const Scenario& scenario(int k) const { return scenarios_[k]; }
+  const RobustnessSettings& settings() const { return settings_; }
+  // Each world's objective is at least w_t t_m (1/S without its torque and speed terms, P >= 0).
+  double floor(const VecX& gene) const;
+
+ private:
+  struct World;
+  const MotionObjective& nominal_;
+  RobustnessSettings settings_;
+  std::vector<Scenario> scenarios_;
+  std::vector<std::unique_ptr<World>> owned_;
+  std::vector<const MotionObjective*> worlds_;
+  void build(bool include_nominal);
+};
+
+// The seed of the problem's ensemble for a search seed (robustness.seed when set).
+unsigned long long ensembleSeed(const Problem& problem, unsigned long long search_seed);
+
+// One rollout of the batch: gene `gene` in world `world`.
+struct WorldTask {
+  int gene = 0, world = 0;
+};
+// Evaluates tasks of the batch `genes` into out (resized to tasks.size()), each its world's
+// Evaluation (rollouts = 1).
+using TaskFunction = std::function<void(const std::vector<VecX>& genes, const std::vector<WorldTask>& tasks,
+                                        std::vector<Evaluation>& out)>;
+
+struct RacingOptions {
+  bool racing = true;
+  double keep = 0.3;  // the fraction of a batch whose robust scores must be exact
+};
+
+// Robust scores of genes (out[i].rollouts: how many worlds gene i was rolled out in). A gene stopped
+// by racing gets the lower bound of its score, which ranks it below the batch's best `keep` fraction,
+// and is infeasible.
+void evaluateBatch(const RobustObjective& objective, const std::vector<VecX>& genes, const TaskFunction& run,
+                   const RacingOptions& options, std::vector<Evaluation>& out);
+// The same for any K worlds: floor(i) bounds every world's objective of gene i from below.
+void evaluateBatch(const RobustnessSettings& settings, int K, const std::function<double(int gene)>& floor,
+                   const std::vector<VecX>& genes, const TaskFunction& run, const RacingOptions& options,
+                   std::vector<Evaluation>& out);
+
+}  // namespace simplan

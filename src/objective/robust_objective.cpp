@@ -1,0 +1,168 @@
+#include "simplan/robust_objective.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "simplan/error.hpp"
+
+namespace simplan {
+
+struct RobustObjective::World {
+  Model model;
+  Problem problem;
+  std::unique_ptr<MotionObjective> objective;
+};
+
+RobustObjective::RobustObjective(const MotionObjective& nominal, unsigned long long seed)
+    : nominal_(nominal), settings_(nominal.problem().robustness) {
+  scenarios_ = drawScenarios(settings_, nominal.problem().sim.anchor, std::max(1, settings_.scenarios), seed, true);
+  build(true);
+}
+
+RobustObjective::RobustObjective(const MotionObjective& nominal, std::vector<Scenario> scenarios, bool include_nominal)
+    : nominal_(nominal), settings_(nominal.problem().robustness) {
+  if (include_nominal) {
+    scenarios_ = drawScenarios(settings_, nominal.problem().sim.anchor, 1, 0, true);
+    for (Scenario& s : scenarios) scenarios_.push_back(std::move(s));
+  } else {
+    scenarios_ = std::move(scenarios);
+  }
+  if (scenarios_.empty()) throw Error("", 0, "scenarios", "a robust objective needs at least one world");
+  build(include_nominal);
+}
+
+RobustObjective::~RobustObjective() = default;
+
+void RobustObjective::build(bool include_nominal) {
+  const Model& m = nominal_.model();
+  for (size_t k = 0; k < scenarios_.size(); ++k) {
+    if (k == 0 && include_nominal) {
+      worlds_.push_back(&nominal_);
+      continue;
+    }
+    const Scenario& s = scenarios_[k];
+    auto w = std::make_unique<World>();
+    w->model = scenarioModel(m, settings_, s);
+    w->problem = nominal_.problem();
+    w->problem.start_pitch += s.start_pitch;
+    w->problem.sim.anchor = s.anchor;
+    RolloutConditions c;
+    c.joint_offset = calibrationOf(m, settings_.params, s.params.data()).joint_offset;
+    c.latency_steps = s.latency_steps;
+    c.carry_start_anchors = s.carry_start_anchors;
+    w->objective = std::make_unique<MotionObjective>(w->model, w->problem, std::move(c));
+    worlds_.push_back(w->objective.get());
+    owned_.push_back(std::move(w));
+  }
+}
+
+double RobustObjective::floor(const VecX& gene) const {
+  return nominal_.problem().objective.w_t * nominal_.trajectory(gene).duration();
+}
+
+namespace {
+
+// The robust score and feasibility of a gene from all K per-world evaluations.
+Evaluation combine(const RobustnessSettings& st, int K, const std::vector<double>& f, int feasible) {
+  Evaluation e;
+  e.f = aggregate(st, f);
+  e.feasible = feasible >= feasibleNeeded(st, K);
+  e.rollouts = static_cast<int>(f.size());
+  return e;
+}
+
+}  // namespace
+
+unsigned long long ensembleSeed(const Problem& p, unsigned long long search_seed) {
+  return p.robustness.seed != 0 ? p.robustness.seed : search_seed;
+}
+
+void evaluateBatch(const RobustObjective& obj, const std::vector<VecX>& genes, const TaskFunction& run,
+                   const RacingOptions& options, std::vector<Evaluation>& out) {
+  evaluateBatch(obj.settings(), obj.size(), [&](int i) { return obj.floor(genes[i]); }, genes, run, options, out);
+}
+
+void evaluateBatch(const RobustnessSettings& st, int K, const std::function<double(int)>& floor,
+                   const std::vector<VecX>& genes, const TaskFunction& run, const RacingOptions& options,
+                   std::vector<Evaluation>& out) {
+  const int n = static_cast<int>(genes.size());
+  out.assign(n, Evaluation{});
+  if (n == 0) return;
+  std::vector<std::vector<double>> f(n);
+  std::vector<int> feasible(n, 0);
+  std::vector<WorldTask> tasks;
+  std::vector<Evaluation> results;
+  auto runTasks = [&] {
+    run(genes, tasks, results);
+    if (results.size() != tasks.size()) throw std::logic_error("task function returned the wrong number of values");
+    for (size_t t = 0; t < tasks.size(); ++t) {
+      const WorldTask& w = tasks[t];
+      if (static_cast<int>(f[w.gene].size()) != w.world) throw std::logic_error("worlds must be rolled out in order");
+      f[w.gene].push_back(std::isfinite(results[t].f) ? results[t].f : 1e300);
+      feasible[w.gene] += results[t].feasible ? 1 : 0;
+    }
+    tasks.clear();
+  };
+
+  // Every gene's nominal world first.
+  for (int i = 0; i < n; ++i) tasks.push_back({i, 0});
+  runTasks();
+  const bool race = options.racing && K > 1;
+  if (!race) {
+    for (int k = 1; k < K; ++k)
+      for (int i = 0; i < n; ++i) tasks.push_back({i, k});
+    runTasks();
+    for (int i = 0; i < n; ++i) out[i] = combine(st, K, f[i], feasible[i]);
+    return;
+  }
+
+  // The best `keep` of the batch by their nominal score are scored in full: the m-th best of the
+  // completed scores is the bar a gene must still be able to pass.
+  const int m = std::clamp(static_cast<int>(std::ceil(options.keep * n - 1e-9)), 1, n);
+  std::vector<int> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return f[a][0] < f[b][0]; });
+  for (int r = 0; r < m; ++r)
+    for (int k = 1; k < K; ++k) tasks.push_back({order[r], k});
+  runTasks();
+  std::vector<double> done;  // completed scores
+  for (int r = 0; r < m; ++r) {
+    out[order[r]] = combine(st, K, f[order[r]], feasible[order[r]]);
+    done.push_back(out[order[r]].f);
+  }
+  auto bar = [&] {
+    std::nth_element(done.begin(), done.begin() + (m - 1), done.end());
+    return done[m - 1];
+  };
+  std::vector<int> alive(order.begin() + m, order.end());
+  std::vector<double> lb(n, 0.0);
+  while (!alive.empty()) {
+    const double T = bar();
+    std::vector<int> next;
+    for (int i : alive) {
+      lb[i] = aggregateLowerBound(st, f[i], K, floor(i));
+      if (lb[i] > T) {  // it cannot rank among the best m any more
+        out[i] = Evaluation{lb[i], false, static_cast<int>(f[i].size())};
+        continue;
+      }
+      next.push_back(i);
+    }
+    alive.swap(next);
+    for (int i : alive) tasks.push_back({i, static_cast<int>(f[i].size())});
+    if (tasks.empty()) break;
+    runTasks();
+    next.clear();
+    for (int i : alive) {
+      if (static_cast<int>(f[i].size()) < K) {
+        next.push_back(i);
+        continue;
+      }
+      out[i] = combine(st, K, f[i], feasible[i]);
+      done.push_back(out[i].f);
+    }
+    alive.swap(next);
+  }
+}
+
+}  // namespace simplan

@@ -1,0 +1,556 @@
+// Robust planning: the scenario reader, the worlds it draws, that each perturbation changes what it
+// names and nothing else (against physics where there is an oracle: the friction angle of a slide,
+// the standing weight, a delayed servo), the aggregations, racing against scoring every world, and
+// that a robust run gives the same result on one and two threads and after kill and resume.
+#include <gtest/gtest.h>
+
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <thread>
+
+#include <sys/wait.h>
+
+#include "simplan/error.hpp"
+#include "simplan/planner.hpp"
+#include "simplan/problem.hpp"
+#include "simplan/robot_loader.hpp"
+#include "simplan/robust_objective.hpp"
+#include "simplan/robustness.hpp"
+#include "simplan/robustness_report.hpp"
+#include "test_util.hpp"
+
+namespace fs = std::filesystem;
+
+namespace simplan {
+namespace {
+
+const std::string kHumanoid = std::string(SIMPLAN_SOURCE_DIR) + "/problems/robots/humanoid32/humanoid32.yaml";
+
+fs::path tempDir(const std::string& name) { return test::freshTempDir("robustness", name); }
+
+// A short knee problem (as search_test's) with the given robustness section.
+std::string problemWith(const fs::path& dir, const std::string& robustness, const std::string& name = "p.yaml",
+                        const std::string& search = "{population: 24, budget_rollouts: 96, seed: 3}") {
+  const std::string path = (dir / name).string();
+  std::ofstream(path) << "robot: " << kHumanoid << R"(
+start: {posture: stand, settle_time: 0.2}
+goal: {posture: kneel, root: {position: [0.21, 0, 0.524]}}
+search_space: {symmetric: true, duration: [1.0, 1.4], settle_time: 0.3}
+search: )" << search << "\n"
+                      << robustness;
+  return path;
+}
+
+const char* kEnsemble = R"(robustness:
+  scenarios: 4
+  link_groups: {trunk: [pelvis, chest]}
+  joint_groups: {legs: ["*_hip_?", "*_knee_p", "*_ankle_?"]}
+  perturb:
+    contact.*.mu: {scale: [0.7, 1.3]}
+    contact.default.kp: {scale: [0.5, 2.0], distribution: log_uniform}
+    kp_scale.legs: {range: [0.85, 1.15]}
+    mass_scale.trunk: {range: [0.9, 1.1]}
+    com_offset.trunk.x: {range: [-0.02, 0.02]}
+    joint_offset.l_knee_p: {range: [-0.005, 0.005]}
+    start.pitch: {range: [-0.02, 0.02]}
+    control.latency_steps: {range: [0, 2]}
+    contact.vertex_jitter: {range: [0, 0.003]}
+  drag_anchor_probability: 0.5
+  carry_start_anchors_probability: 0.5
+)";
+
+std::string errorOf(const std::string& path, const Model& m) {
+  try {
+    readProblem(path, m);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(RobustnessSettings, ReadsTheSectionAndExpandsWildcards) {
+  const fs::path dir = tempDir("read");
+  const Model m = loadRobot(kHumanoid, {});
+  const Problem p = readProblem(problemWith(dir, kEnsemble), m);
+  const RobustnessSettings& st = p.robustness;
+  EXPECT_EQ(st.scenarios, 4);
+  EXPECT_TRUE(st.enabled());
+  // contact.*.mu: one per contact group of humanoid32 (default, knees).
+  int mu = 0;
+  for (const Perturbation& q : st.perturbations) mu += q.name.find(".mu") != std::string::npos;
+  EXPECT_EQ(mu, static_cast<int>(m.contact_groups.size()));
+  EXPECT_EQ(st.perturbations.size(), m.contact_groups.size() + 8);
+  for (const Perturbation& q : st.perturbations)
+    if (q.target == Perturbation::Parameter) {
+      EXPECT_EQ(st.params.params[q.param].name, q.name);
+    }
+}
+
+TEST(RobustnessSettings, BadInputNamesFileLineAndKey) {
+  const fs::path dir = tempDir("bad");
+  const Model m = loadRobot(kHumanoid, {});
+  struct Case {
+    std::string section, key;
+  };
+  const std::vector<Case> cases = {
+      {"robustness: {scenarios: 0}", "robustness.scenarios"},
+      {"robustness: {aggregate: median}", "robustness.aggregate"},
+      {"robustness: {wobble: 1}", "robustness.wobble"},
+      {"robustness: {perturb: {joint_offset.l_knee_p: {scale: [0.9, 1.1]}}}", "robustness.perturb.joint_offset.l_knee_p.scale"},
+      {"robustness: {perturb: {mass_scale.nothing: {range: [0.9, 1.1]}}}", "robustness.perturb.mass_scale.nothing"},
+      {"robustness: {perturb: {contact.default.mu: {range: [0.0, 1.1]}}}", "robustness.perturb.contact.default.mu"},
+      {"robustness: {perturb: {contact.default.kp: {scale: [0, 2], distribution: log_uniform}}}",
+       "robustness.perturb.contact.default.kp"},
+      {"robustness: {perturb: {joint_offset.no_such_*: {range: [-0.01, 0.01]}}}", "robustness.perturb.joint_offset.no_such_*"},
+      {"robustness: {perturb: {start.pitch: {distribution: normal, mean: 0}}}", "robustness.perturb.start.pitch"},
+      {"robustness: {carry_start_anchors_probability: 2}", "robustness.carry_start_anchors_probability"},
+  };
+  for (size_t i = 0; i < cases.size(); ++i) {
+    const std::string path = problemWith(dir, cases[i].section + "\n", "bad" + std::to_string(i) + ".yaml");
+    const std::string e = errorOf(path, m);
+    EXPECT_NE(e.find(path + ":"), std::string::npos) << cases[i].section << " -> " << e;
+    EXPECT_NE(e.find("'" + cases[i].key + "'"), std::string::npos) << cases[i].section << " -> " << e;
+  }
+}
+
+TEST(RobustnessSettings, RangesFromAnIdentifiedModel) {
+  const fs::path dir = tempDir("identified");
+  std::ofstream(dir / "identified.yaml") << R"(logs: [a.csv]
+parameters:
+  contact.default.mu: {value: 0.9, std: 0.05, initial: 0.8, lower: 0.2, upper: 1.5, at_bound: false}
+  kp_scale.legs: {value: 1.1, std: 0.02, initial: 1, lower: 0.5, upper: 1.5, at_bound: false}
+  bias.imu_rx: {value: 0.01, std: 0.001, initial: 0, lower: -1, upper: 1, at_bound: false}
+)";
+  const Model m = loadRobot(kHumanoid, {});
+  const Problem p = readProblem(
+      problemWith(dir, "robustness: {scenarios: 3, joint_groups: {legs: ['*_knee_p']}, from_identification: identified.yaml, sigmas: 2}\n"),
+      m);
+  ASSERT_EQ(p.robustness.perturbations.size(), 2u);  // the sensor bias is not a model quantity
+  EXPECT_DOUBLE_EQ(p.robustness.perturbations[0].lower, 0.8);
+  EXPECT_DOUBLE_EQ(p.robustness.perturbations[0].upper, 1.0);
+  EXPECT_DOUBLE_EQ(p.robustness.perturbations[1].lower, 1.06);
+  EXPECT_DOUBLE_EQ(p.robustness.perturbations[1].upper, 1.14);
+}
+
+TEST(Scenarios, NominalFirstDrawsInRangeAndIndependentOfTheCount) {
+  const fs::path dir = tempDir("draw");
+  const Model m = loadRobot(kHumanoid, {});
+  const Problem p = readProblem(problemWith(dir, kEnsemble), m);
+  const RobustnessSettings& st = p.robustness;
+  const auto a = drawScenarios(st, AnchorMode::Reset, 40, 7);
+  const auto b = drawScenarios(st, AnchorMode::Reset, 10, 7);
+  const auto c = drawScenarios(st, AnchorMode::Reset, 10, 8);
+  EXPECT_EQ(a[0].params, st.params.initial());
+  EXPECT_EQ(a[0].latency_steps, 0);
+  EXPECT_EQ(a[0].start_pitch, 0);
+  EXPECT_FALSE(a[0].carry_start_anchors);
+  int drag = 0, carry = 0, differ = 0;
+  for (int k = 1; k < 40; ++k) {
+    if (k < 10) {
+      EXPECT_EQ(a[k].params, b[k].params) << k;
+      EXPECT_EQ(a[k].values, b[k].values) << k;
+      differ += a[k].params != c[k].params;
+    }
+    drag += a[k].anchor == AnchorMode::Drag;
+    carry += a[k].carry_start_anchors;
+    for (size_t q = 0; q < st.perturbations.size(); ++q) {
+      const Perturbation& pt = st.perturbations[q];
+      double v = a[k].values[q].second;
+      if (pt.relative) v /= st.params.params[pt.param].initial;
+      EXPECT_GE(v, pt.lower - 1e-12) << pt.name;
+      EXPECT_LE(v, pt.upper + 1e-12) << pt.name;
+    }
+  }
+  EXPECT_EQ(differ, 9);  // another seed, other worlds
+  EXPECT_GT(drag, 8);    // p = 0.5 of 39
+  EXPECT_LT(drag, 31);
+  EXPECT_GT(carry, 8);
+  EXPECT_LT(carry, 31);
+}
+
+// A flat box on an incline slides once tan(incline) exceeds its friction: moving mu by a scale must
+// move that onset to the new friction angle.
+TEST(Perturbations, FrictionMovesTheSlideOnsetToTheNewFrictionAngle) {
+  const fs::path dir = tempDir("incline");
+  std::ofstream(dir / "box.urdf") << R"(<robot name="box"><link name="box">
+  <inertial><mass value="5"/><inertia ixx="0.07" iyy="0.07" izz="0.13" ixy="0" ixz="0" iyz="0"/></inertial>
+  <collision><geometry><box size="0.4 0.4 0.08"/></geometry></collision></link></robot>)";
+  std::ofstream(dir / "box.yaml") << "urdf: box.urdf\ncontact:\n  default: {kp: 5.0e4, kd: 2.0e3, kp_h: 5.0e4, kd_h: 2.0e3, mu: 0.8}\n";
+  const Model m = loadRobot((dir / "box.yaml").string(), {});
+  ParameterSet set;
+  ParameterDef mu;
+  mu.name = "contact.default.mu";
+  mu.kind = ParamKind::ContactMu;
+  mu.index = 0;
+  set.params.push_back(mu);
+  auto slides = [&](double mu_value, double incline) {
+    const double x = mu_value;
+    const Model w = applyParameters(m, set, &x);
+    Environment env;
+    env.planes.push_back(Plane{Vec3(-std::sin(incline), 0, std::cos(incline)), 0});
+    const Simulator sim(w, env, {});
+    SimData d(sim);
+    VecX q = w.neutral();
+    const Eigen::Quaterniond tilt(Eigen::AngleAxisd(-incline, Vec3::UnitY()));
+    q.segment<4>(3) << tilt.x(), tilt.y(), tilt.z(), tilt.w();
+    q.head<3>() = tilt * Vec3(0, 0, 0.04 + 0.002);
+    reset(sim, d, q, VecX::Zero(w.nv));
+    const Vec3 start = d.q.head<3>();
+    const VecX none(0);
+    for (int k = 0; k < 1500; ++k) step(sim, d, none);
+    return (d.q.head<3>() - start).norm() > 0.05;
+  };
+  // Nominal mu 0.8 holds at 34 deg (tan 0.67); x0.7 = 0.56 does not.
+  const double a = 34 * 3.14159265358979 / 180, b = 44 * 3.14159265358979 / 180;
+  EXPECT_FALSE(slides(0.8, a));
+  EXPECT_TRUE(slides(0.8 * 0.7, a));
+  // At 44 deg (tan 0.97) mu 0.8 slides and x1.3 = 1.04 holds.
+  EXPECT_TRUE(slides(0.8, b));
+  EXPECT_FALSE(slides(0.8 * 1.3, b));
+}
+
+// One world per perturbation: the model differs from the nominal in that quantity alone.
+TEST(Perturbations, EachChangesWhatItNamesAndNothingElse) {
+  const fs::path dir = tempDir("alone");
+  const Model m = loadRobot(kHumanoid, {});
+  const Problem p = readProblem(problemWith(dir, kEnsemble), m);
+  const RobustnessSettings& st = p.robustness;
+  const auto worlds = drawScenarios(st, AnchorMode::Reset, 6, 11);
+  for (size_t q = 0; q < st.perturbations.size(); ++q) {
+    const Perturbation& pt = st.perturbations[q];
+    if (pt.target != Perturbation::Parameter) continue;
+    Scenario s = worlds[0];
+    s.params[pt.param] = worlds[3].params[pt.param];
+    const Model w = scenarioModel(m, st, s);
+    const ParameterDef& def = st.params.params[pt.param];
+    for (size_t g = 0; g < m.contact_groups.size(); ++g) {
+      const ContactParams &a = m.contact_groups[g].params, &b = w.contact_groups[g].params;
+      const bool mine = def.kind <= ParamKind::ContactMu && static_cast<int>(g) == def.index;
+      EXPECT_EQ(a.mu != b.mu, mine && def.kind == ParamKind::ContactMu) << pt.name;
+      EXPECT_EQ(a.kp != b.kp, mine && def.kind == ParamKind::ContactKp) << pt.name;
+      EXPECT_EQ(a.kd, b.kd) << pt.name;
+    }
+    for (int b = 0; b < m.nbody(); ++b) {
+      bool in_trunk = false;
+      for (int t : st.params.link_group_bodies[0]) in_trunk = in_trunk || t == b;
+      EXPECT_EQ(m.bodies[b].mass != w.bodies[b].mass, def.kind == ParamKind::MassScale && in_trunk) << pt.name;
+      EXPECT_EQ(m.bodies[b].com != w.bodies[b].com, def.kind == ParamKind::ComOffset && in_trunk) << pt.name;
+    }
+    for (int j = 0; j < m.nj(); ++j) {
+      bool leg = false;
+      for (int l : st.params.joint_group_joints[0]) leg = leg || l == j;
+      EXPECT_EQ(m.joints[j].kp != w.joints[j].kp, def.kind == ParamKind::KpScale && leg) << pt.name;
+      EXPECT_EQ(m.joints[j].kd, w.joints[j].kd) << pt.name;
+    }
+    EXPECT_EQ(m.vertices, w.vertices) << pt.name;
+  }
+}
+
+// Standing still, the ground carries the robot's weight: scaling every link's mass by s scales the
+// summed vertical foot force by s.
+TEST(Perturbations, AMassScaleScalesTheStandingFootForce) {
+  const fs::path dir = tempDir("weight");
+  const Model m = loadRobot(kHumanoid, {});
+  const Problem p = readProblem(problemWith(dir, R"(robustness:
+  scenarios: 2
+  link_groups: {all: ["*"]}
+  perturb: {mass_scale.all: {range: [1.1, 1.1]}}
+)"),
+                                m);
+  const MotionObjective nominal(m, p);
+  const RobustObjective worlds(nominal, 5);
+  auto footForce = [](const MotionObjective& o) {
+    const Simulator& sim = o.simulator();
+    SimData d(sim);
+    reset(sim, d, o.startQ(), o.startV());
+    double fz = 0;
+    for (int k = 0; k < 500; ++k) {
+      step(sim, d, o.problem().start_joints);
+      if (k >= 400) fz += d.sensors.foot_wrench[0][2] + d.sensors.foot_wrench[1][2];
+    }
+    return fz / 100;
+  };
+  const double f0 = footForce(worlds.world(0)), f1 = footForce(worlds.world(1));
+  EXPECT_NEAR(f0, m.totalMass() * 9.81, 0.02 * m.totalMass() * 9.81);
+  EXPECT_NEAR(f1 / f0, 1.1, 0.01);
+}
+
+// A world with a latency of L steps is the nominal rollout of the targets delayed by L steps, and a
+// world with an encoder offset holds the joint off by that offset.
+TEST(Perturbations, LatencyDelaysTheTargetsAndAnOffsetShiftsTheJoint) {
+  const fs::path dir = tempDir("latency");
+  const Model m = loadRobot(kHumanoid, {});
+  const Problem p = readProblem(problemWith(dir, ""), m);
+  const MotionObjective nominal(m, p);
+  RolloutConditions late;
+  late.latency_steps = 3;
+  const MotionObjective delayed(m, p, late);
+  const VecX gene = nominal.straightGene(1.2);
+  const PostureTrajectory traj = nominal.trajectory(gene);
+  Recording rec(m);
+  auto d = delayed.makeRolloutData();
+  const RolloutTerms t = delayed.evaluate(gene, *d);
+  // The oracle: the nominal simulator stepped by hand with targets from 3 steps before.
+  const Simulator& sim = nominal.simulator();
+  SimData e(sim);
+  reset(sim, e, nominal.startQ(), nominal.startV());
+  VecX qd(m.nj());
+  for (long k = 0; k < t.steps; ++k) {
+    traj.at(std::max(0L, k - 3) * sim.options().dt, qd);
+    step(sim, e, qd);
+  }
+  EXPECT_EQ(d->q, e.q);
+  auto n = nominal.makeRolloutData();
+  nominal.evaluate(gene, *n);
+  EXPECT_NE(n->q, d->q);
+
+  RolloutConditions off;
+  off.joint_offset = VecX::Zero(m.nj());
+  const int knee = m.jointIndex("l_knee_p");
+  off.joint_offset[knee] = 0.01;
+  const MotionObjective shifted(m, p, off);
+  const double dq = shifted.startQ()[m.joints[knee].q_index] - nominal.startQ()[m.joints[knee].q_index];
+  EXPECT_NEAR(dq, -0.01, 0.002);
+}
+
+TEST(Perturbations, VertexJitterMovesVerticesWithinItsBoundAndKeepsThemBounded) {
+  const fs::path dir = tempDir("jitter");
+  const Model m = loadRobot(kHumanoid, {});
+  const Problem p = readProblem(problemWith(dir, kEnsemble), m);
+  Scenario s = drawScenarios(p.robustness, AnchorMode::Reset, 1, 1)[0];
+  s.vertex_jitter = 0.003;
+  s.jitter_seed = 99;
+  const Model w = scenarioModel(m, p.robustness, s);
+  double moved = 0;
+  for (int i = 0; i < m.nvertex(); ++i) {
+    const Vec3 dv = w.vertices[i] - m.vertices[i];
+    EXPECT_LE(dv.cwiseAbs().maxCoeff(), 0.003 + 1e-15);
+    moved = std::max(moved, dv.cwiseAbs().maxCoeff());
+  }
+  EXPECT_GT(moved, 0.002);
+  for (const VertexCluster& c : w.clusters)
+    for (int i = c.begin; i < c.end; ++i) EXPECT_LE((w.vertices[i] - c.center).norm(), c.radius + 1e-12);
+  for (const Body& b : w.bodies)
+    for (int i = b.vertex_begin; i < b.vertex_end; ++i)
+      EXPECT_LE((w.vertices[i] - b.bound.center).norm(), b.bound.radius + 1e-12);
+}
+
+TEST(Perturbations, CarriedStartAnchorsChangeTheRollout) {
+  const fs::path dir = tempDir("carry");
+  const Model m = loadRobot(kHumanoid, {});
+  const Problem p = readProblem(problemWith(dir, ""), m);
+  const MotionObjective nominal(m, p);
+  RolloutConditions carry;
+  carry.carry_start_anchors = true;
+  const MotionObjective carried(m, p, carry);
+  EXPECT_EQ(nominal.startQ(), carried.startQ());  // the same start hold
+  const VecX gene = nominal.straightGene(1.2);
+  auto a = nominal.makeRolloutData(), b = carried.makeRolloutData();
+  nominal.evaluate(gene, *a);
+  carried.evaluate(gene, *b);
+  EXPECT_NE(a->q, b->q);
+}
+
+TEST(Aggregate, MeanCvarWorstAndTheirLowerBounds) {
+  RobustnessSettings st;
+  const std::vector<double> v{1, 5, 2, 10, 3, 4, 8, 7};
+  st.aggregate = Aggregate::Mean;
+  EXPECT_DOUBLE_EQ(aggregate(st, v), 5.0);
+  st.aggregate = Aggregate::Worst;
+  EXPECT_DOUBLE_EQ(aggregate(st, v), 10.0);
+  st.aggregate = Aggregate::Cvar;
+  st.cvar_fraction = 0.25;  // the worst 2 of 8
+  EXPECT_DOUBLE_EQ(aggregate(st, v), 9.0);
+  st.cvar_fraction = 0.3;  // ceil(2.4) = 3
+  EXPECT_DOUBLE_EQ(aggregate(st, v), (10 + 8 + 7) / 3.0);
+  // A bound from any prefix never exceeds the score of any completion above the floor.
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(0, 100);
+  for (Aggregate a : {Aggregate::Mean, Aggregate::Cvar, Aggregate::Worst})
+    for (int trial = 0; trial < 200; ++trial) {
+      st.aggregate = a;
+      std::vector<double> all(12);
+      for (double& x : all) x = 2 + u(rng);
+      const int known = trial % 13;
+      const std::vector<double> prefix(all.begin(), all.begin() + known);
+      EXPECT_LE(aggregateLowerBound(st, prefix, 12, 2.0), aggregate(st, all) + 1e-12);
+      if (known == 12) {
+        EXPECT_DOUBLE_EQ(aggregateLowerBound(st, prefix, 12, 2.0), aggregate(st, all));
+      }
+    }
+  st.feasible_fraction = 0.9;
+  EXPECT_EQ(feasibleNeeded(st, 12), 11);
+  st.feasible_fraction = 1;
+  EXPECT_EQ(feasibleNeeded(st, 12), 12);
+}
+
+// A synthetic ensemble: gene i in world k scores a bowl plus a world's shift, and some worlds fail with
+// a large penalty, as a fall would; 40% of the box never fails, as late in a search where the elite
+// is robust.
+TaskFunction synthetic(long* rollouts) {
+  return [rollouts](const std::vector<VecX>& genes, const std::vector<WorldTask>& tasks, std::vector<Evaluation>& out) {
+    out.assign(tasks.size(), Evaluation{});
+    for (size_t t = 0; t < tasks.size(); ++t) {
+      const VecX& x = genes[tasks[t].gene];
+      const int k = tasks[t].world;
+      double f = 1;
+      for (int d = 0; d < x.size(); ++d) f += 50 * std::pow(x[d] - 0.3 - 0.02 * ((k * 7 + d) % 5), 2);
+      const bool fail = x[0] > 0.4 + 0.05 * k;
+      out[t] = {fail ? 1e5 + f : f, !fail && f < 3, 1};
+      if (rollouts) ++*rollouts;
+    }
+  };
+}
+
+TEST(Racing, ScoresTheBestOfABatchExactlyWithFewerRollouts) {
+  RobustnessSettings st;
+  st.scenarios = 8;
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::vector<VecX> genes(200, VecX(4));
+  for (VecX& g : genes)
+    for (int d = 0; d < 4; ++d) g[d] = u(rng);
+  for (Aggregate a : {Aggregate::Mean, Aggregate::Cvar, Aggregate::Worst}) {
+    st.aggregate = a;
+    long with = 0, without = 0;
+    std::vector<Evaluation> r, full;
+    const auto floor = [](int) { return 1.0; };
+    evaluateBatch(st, 8, floor, genes, synthetic(&with), RacingOptions{true, 0.3}, r);
+    evaluateBatch(st, 8, floor, genes, synthetic(&without), RacingOptions{false, 0.3}, full);
+    EXPECT_EQ(without, 200 * 8);
+    EXPECT_LT(with, without) << toString(a);
+    long counted = 0;
+    std::vector<int> order(200);
+    for (int i = 0; i < 200; ++i) order[i] = i, counted += r[i].rollouts;
+    EXPECT_EQ(counted, with);
+    std::stable_sort(order.begin(), order.end(), [&](int x, int y) { return full[x].f < full[y].f; });
+    // The best 60 (0.3 of 200) are exact, and no stopped gene ranks among them.
+    for (int n = 0; n < 60; ++n) {
+      EXPECT_EQ(r[order[n]].f, full[order[n]].f) << toString(a) << " rank " << n;
+      EXPECT_EQ(r[order[n]].feasible, full[order[n]].feasible);
+      EXPECT_EQ(r[order[n]].rollouts, 8);
+    }
+    for (int i = 0; i < 200; ++i) EXPECT_LE(r[i].f, full[i].f + 1e-9);
+    for (int n = 60; n < 200; ++n) EXPECT_GE(r[order[n]].f, full[order[59]].f) << toString(a);
+  }
+}
+
+// The whole search sees the same ranking with and without racing, so paper-ea walks the same path:
+// each generation's best is the same, at fewer rollouts.
+TEST(Racing, PaperEaFollowsTheSamePathAsWithoutRacing) {
+  RobustnessSettings st;
+  st.scenarios = 6;
+  std::vector<std::pair<double, VecX>> path[2];
+  for (int racing = 0; racing < 2; ++racing) {
+    SearchOptions o;
+    o.population = 40;
+    o.budget_rollouts = 40 * 6 * 12;
+    o.stagnation_generations = 0;
+    o.on_generation = [&](const GenerationRecord& rec, const VecX& best) { path[racing].push_back({rec.best, best}); };
+    const TaskFunction run = synthetic(nullptr);
+    const SearchSummary s = minimize(
+        4,
+        [&](const std::vector<VecX>& x, std::vector<Evaluation>& out) {
+          evaluateBatch(st, 6, [](int) { return 1.0; }, x, run, RacingOptions{racing == 1, 0.3}, out);
+        },
+        o);
+    EXPECT_LE(s.rollouts, o.budget_rollouts + 40 * 6);
+  }
+  ASSERT_GE(path[0].size(), 10u);
+  EXPECT_GT(path[1].size(), path[0].size());  // the same budget lasts longer
+  for (size_t g = 0; g < path[0].size() - 1; ++g) {  // the last of the plain run may be cut short
+    EXPECT_EQ(path[0][g].first, path[1][g].first) << "generation " << g;
+    EXPECT_EQ(path[0][g].second, path[1][g].second) << "generation " << g;
+  }
+}
+
+TEST(RobustPlan, SameResultOnOneAndTwoThreadsAndItsEnsembleInResult) {
+  const fs::path dir = tempDir("threads");
+  const Model m = loadRobot(kHumanoid, {});
+  const Problem p = readProblem(problemWith(dir, kEnsemble), m);
+  const MotionObjective obj(m, p);
+  PlanOptions o;
+  o.search = searchOptionsOf(p);
+  o.progress = false;
+  o.threads = 1;
+  const PlanResult one = plan(obj, o);
+  o.threads = 2;
+  o.out_dir = (dir / "two").string();
+  const PlanResult two = plan(obj, o);
+  EXPECT_EQ(one.best_gene, two.best_gene);
+  EXPECT_EQ(one.robust.f, two.robust.f);
+  EXPECT_EQ(one.search.rollouts, two.search.rollouts);
+  EXPECT_EQ(two.worlds, 4);
+  EXPECT_GT(one.search.rollouts, one.search.evaluations);  // more than one world per gene
+  // The best gene's score is its worlds' mean, world by world.
+  ASSERT_EQ(two.world_terms.size(), 4u);
+  double mean = 0;
+  for (const RolloutTerms& t : two.world_terms) mean += t.objective / 4;
+  EXPECT_NEAR(two.robust.f, mean, 1e-9 * mean);
+  const auto j = nlohmann::json::parse(std::ifstream(dir / "two" / "result.json"));
+  EXPECT_EQ(j["ensemble"]["worlds"], 4);
+  EXPECT_EQ(j["ensemble"]["per_world"].size(), 4u);
+  EXPECT_DOUBLE_EQ(j["ensemble"]["objective"].get<double>(), two.robust.f);
+}
+
+// kill -9 a robust run after some generations, --resume it, compare with an uninterrupted run; then
+// simplan robustness on the result.
+TEST(RobustPlan, KilledRunResumesToTheUninterruptedResultAndIsChecked) {
+  const fs::path dir = tempDir("kill");
+  const std::string problem = problemWith(dir, kEnsemble, "p.yaml", "{population: 24, seed: 3}");
+  const std::string bin = SIMPLAN_BINARY;
+  const std::string budget = " --budget-rollouts 900 --threads 1 --quiet --no-pictures --no-robustness";
+  auto r = test::run(bin + " plan " + problem + " --out " + (dir / "whole").string() + budget);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+
+  const fs::path killed = dir / "killed";
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const std::string out = killed.string();
+    execl(bin.c_str(), bin.c_str(), "plan", problem.c_str(), "--out", out.c_str(), "--budget-rollouts", "900",
+          "--threads", "1", "--quiet", "--no-pictures", "--no-robustness", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  int generations = 0;
+  for (int i = 0; i < 3000 && generations < 3; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    std::ifstream in(killed / "checkpoint.json");
+    if (!in) continue;
+    try {
+      generations = nlohmann::json::parse(in).at("generations").get<int>();
+    } catch (...) {
+    }
+  }
+  kill(pid, SIGKILL);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_GE(generations, 3) << "no checkpoint appeared";
+  ASSERT_FALSE(fs::exists(killed / "result.json")) << "the run finished before it was killed; make it longer";
+  r = test::run(bin + " plan " + problem + " --out " + killed.string() + budget + " --resume");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto a = nlohmann::json::parse(std::ifstream(dir / "whole" / "result.json"));
+  const auto b = nlohmann::json::parse(std::ifstream(killed / "result.json"));
+  EXPECT_EQ(a["gene"], b["gene"]);
+  EXPECT_EQ(a["ensemble"]["objective"], b["ensemble"]["objective"]);
+  EXPECT_EQ(a["rollouts"], b["rollouts"]);
+
+  r = test::run(bin + " robustness " + (dir / "whole").string() + " --scenarios 6 --no-pictures --threads 2");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("fresh worlds"), std::string::npos) << r.output;
+  const auto c = nlohmann::json::parse(std::ifstream(dir / "whole" / "robustness.json"));
+  EXPECT_EQ(c["worlds"].size(), 6u);
+  EXPECT_TRUE(c.contains("mujoco"));
+  const auto res = nlohmann::json::parse(std::ifstream(dir / "whole" / "result.json"));
+  EXPECT_EQ(res["robustness"]["reached"], c["reached"]);
+  // The check's worlds are not the planning ensemble's.
+  EXPECT_NE(c["seed"].get<unsigned long long>(), 3ull);
+  r = test::run(bin + " robustness " + (dir / "nothing").string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+}
+
+}  // namespace
+}  // namespace simplan
