@@ -52,3 +52,37 @@ search:
   seed: 1
   budget_seconds: 240
   stagnation_generations: 0 # use the whole budget: paper-ea restarts when a run stalls
+
+# Plan against everyday model error (docs/robustness.md): every gene is scored on the nominal robot
+# and 11 copies perturbed within it, and is feasible only when it is feasible on all 12. `simplan
+# robustness` (run at the end of `plan`) then checks the motion on 50 fresh copies and in MuJoCo.
+# Without this section the search plans on the nominal robot alone.
+robustness:
+  scenarios: 12
+  aggregate: mean
+  feasible_fraction: 1.0
+  goal_margin: 0.7          # plan to end within 70% of the goal's soft limits in every world
+  link_groups:
+    trunk: [pelvis, chest]
+  joint_groups:
+    legs: ["*_hip_?", "*_knee_p", "*_ankle_?"]
+    upper: ["torso_*", "neck_*", "*_collar_y", "*_shoulder_?", "*_elbow_p", "*_wrist_?"]
+  perturb:
+    contact.*.mu: {scale: [0.7, 1.3]}                               # friction
+    contact.*.kp: {scale: [0.5, 2.0], distribution: log_uniform}   # ground stiffness and damping
+    contact.*.kd: {scale: [0.5, 2.0], distribution: log_uniform}
+    contact.*.kp_h: {scale: [0.5, 2.0], distribution: log_uniform}
+    contact.*.kd_h: {scale: [0.5, 2.0], distribution: log_uniform}
+    kp_scale.legs: {range: [0.85, 1.15]}                           # servo gains
+    kd_scale.legs: {range: [0.85, 1.15]}
+    kp_scale.upper: {range: [0.85, 1.15]}
+    kd_scale.upper: {range: [0.85, 1.15]}
+    mass_scale.trunk: {range: [0.9, 1.1]}                          # trunk mass and centre of mass
+    com_offset.trunk.x: {range: [-0.02, 0.02]}
+    com_offset.trunk.y: {range: [-0.02, 0.02]}
+    joint_offset.*: {range: [-0.003, 0.003]}                       # encoder calibration [rad]
+    start.pitch: {range: [-0.02, 0.02]}                            # initial attitude [rad]
+    control.latency_steps: {range: [0, 1]}
+    contact.vertex_jitter: {range: [0, 0.002]}                     # contact geometry [m]
+  drag_anchor_probability: 0.5
+  carry_start_anchors_probability: 0.5

@@ -89,6 +89,37 @@ TEST(Mpi, TwoRanksGiveTheSameResultAsOneProcess) {
   EXPECT_EQ(lines, 5);  // the header and 4 generations: 13, then 12 (paper-ea), 12, 2 to fit the budget
 }
 
+// Robust planning sends every racing round across the ranks: the result must still be one process's.
+TEST(Mpi, TwoRanksGiveTheSameRobustResultAsOneProcess) {
+  if (const std::string why = whyNoMpi(); !why.empty()) GTEST_SKIP() << why;
+  const fs::path dir = tempDir("robust");
+  const std::string problem = smallProblem(dir);
+  std::ofstream(problem, std::ios::app) << R"(robustness:
+  scenarios: 4
+  joint_groups: {legs: ["*_hip_?", "*_knee_p", "*_ankle_?"]}
+  perturb:
+    contact.*.mu: {scale: [0.7, 1.3]}
+    kp_scale.legs: {range: [0.85, 1.15]}
+    joint_offset.*: {range: [-0.005, 0.005]}
+    control.latency_steps: {range: [0, 2]}
+  carry_start_anchors_probability: 0.5
+)";
+  const std::string bin = SIMPLAN_BINARY;
+  const std::string args = " --budget-rollouts 150 --threads 1 --quiet --no-pictures --no-robustness";
+  auto r = test::run(bin + " plan " + problem + " --out " + (dir / "one").string() + args);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = test::run(kMpirun + bin + " plan " + problem + " --out " + (dir / "two").string() + args);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto a = nlohmann::json::parse(std::ifstream(dir / "one" / "result.json"));
+  const auto b = nlohmann::json::parse(std::ifstream(dir / "two" / "result.json"));
+  EXPECT_EQ(a["gene"], b["gene"]);
+  EXPECT_EQ(a["ensemble"], b["ensemble"]);
+  EXPECT_EQ(a["rollouts"], b["rollouts"]);
+  EXPECT_EQ(a["evaluations"], b["evaluations"]);
+  EXPECT_GT(a["rollouts"].get<long>(), a["evaluations"].get<long>());
+  EXPECT_EQ(b["ranks"].get<int>(), 2);
+}
+
 TEST(Mpi, BenchRolloutsComparesOneRankWithTwo) {
   if (const std::string why = whyNoMpi(); !why.empty()) GTEST_SKIP() << why;
   const fs::path dir = tempDir("bench");

@@ -4,14 +4,11 @@
 // that a robust run gives the same result on one and two threads and after kill and resume.
 #include <gtest/gtest.h>
 
-#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <random>
-#include <thread>
 
-#include <sys/wait.h>
 
 #include "simplan/error.hpp"
 #include "simplan/planner.hpp"
@@ -507,27 +504,10 @@ TEST(RobustPlan, KilledRunResumesToTheUninterruptedResultAndIsChecked) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
 
   const fs::path killed = dir / "killed";
-  const pid_t pid = fork();
-  ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    const std::string out = killed.string();
-    execl(bin.c_str(), bin.c_str(), "plan", problem.c_str(), "--out", out.c_str(), "--budget-rollouts", "900",
-          "--threads", "1", "--quiet", "--no-pictures", "--no-robustness", static_cast<char*>(nullptr));
-    _exit(127);
-  }
-  int generations = 0;
-  for (int i = 0; i < 3000 && generations < 3; ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    std::ifstream in(killed / "checkpoint.json");
-    if (!in) continue;
-    try {
-      generations = nlohmann::json::parse(in).at("generations").get<int>();
-    } catch (...) {
-    }
-  }
-  kill(pid, SIGKILL);
-  int status = 0;
-  waitpid(pid, &status, 0);
+  const int generations = test::runAndKillAfterGenerations(
+      {bin, "plan", problem, "--out", killed.string(), "--budget-rollouts", "900", "--threads", "1", "--quiet",
+       "--no-pictures", "--no-robustness"},
+      killed, 3);
   ASSERT_GE(generations, 3) << "no checkpoint appeared";
   ASSERT_FALSE(fs::exists(killed / "result.json")) << "the run finished before it was killed; make it longer";
   r = test::run(bin + " plan " + problem + " --out " + killed.string() + budget + " --resume");

@@ -2,13 +2,11 @@
 // thread count; a stopped run resumed from its checkpoint ends where an uninterrupted one does.
 #include <gtest/gtest.h>
 
-#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <thread>
 
-#include <sys/wait.h>
 
 #include "simplan/error.hpp"
 #include "simplan/planner.hpp"
@@ -237,28 +235,10 @@ TEST(Plan, KilledRunResumesToTheUninterruptedResult) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
 
   const fs::path killed = dir / "killed";
-  const pid_t pid = fork();
-  ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    const std::string out = killed.string();
-    execl(bin.c_str(), bin.c_str(), "plan", problem.c_str(), "--out", out.c_str(), "--budget-rollouts", "480",
-          "--threads", "1", "--quiet", "--no-pictures", static_cast<char*>(nullptr));
-    _exit(127);
-  }
-  // Wait for the third generation's checkpoint, then kill without warning.
-  int generations = 0;
-  for (int i = 0; i < 3000 && generations < 3; ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    std::ifstream in(killed / "checkpoint.json");
-    if (!in) continue;
-    try {
-      generations = nlohmann::json::parse(in).at("generations").get<int>();
-    } catch (...) {
-    }
-  }
-  kill(pid, SIGKILL);
-  int status = 0;
-  waitpid(pid, &status, 0);
+  const int generations = test::runAndKillAfterGenerations(
+      {bin, "plan", problem, "--out", killed.string(), "--budget-rollouts", "480", "--threads", "1", "--quiet",
+       "--no-pictures"},
+      killed, 3);
   ASSERT_GE(generations, 3) << "no checkpoint appeared";
   ASSERT_FALSE(fs::exists(killed / "result.json")) << "the run finished before it was killed; make it longer";
 

@@ -8,6 +8,13 @@
 #include <filesystem>
 #include <sys/wait.h>
 
+#include <chrono>
+#include <csignal>
+#include <fstream>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
 #include <gtest/gtest.h>
 
 namespace simplan::test {
@@ -99,6 +106,34 @@ std::filesystem::path freshTempDir(const std::string& suite, const std::string& 
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;
+}
+
+int runAndKillAfterGenerations(const std::vector<std::string>& argv, const std::filesystem::path& out_dir,
+                               int generations) {
+  const pid_t pid = fork();
+  if (pid < 0) return 0;
+  if (pid == 0) {
+    std::vector<char*> args;
+    for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+    args.push_back(nullptr);
+    execv(args[0], args.data());
+    _exit(127);
+  }
+  int seen = 0;
+  for (int i = 0; i < 3000 && seen < generations; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    std::ifstream in(out_dir / "checkpoint.json");
+    if (!in) continue;
+    try {
+      seen = nlohmann::json::parse(in).at("generations").get<int>();
+    } catch (...) {
+      // A checkpoint is renamed into place whole; a parse error is one still being read elsewhere.
+    }
+  }
+  kill(pid, SIGKILL);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return seen;
 }
 
 }  // namespace simplan::test

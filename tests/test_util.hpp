@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "simplan/model.hpp"
 
@@ -27,6 +28,12 @@ struct CommandResult {
   std::string output;
 };
 CommandResult run(const std::string& command);
+
+// Starts argv (argv[0]: the program) in a child process and kills it without warning (SIGKILL) once
+// out_dir/checkpoint.json records `generations` generations, or after about 30 s. Returns the
+// generations the last checkpoint recorded (0: none appeared).
+int runAndKillAfterGenerations(const std::vector<std::string>& argv, const std::filesystem::path& out_dir,
+                               int generations);
 
 // Max |a - b| / max(|b|, floor) over entries.
 double maxRelativeError(const VecX& a, const VecX& b, double floor = 1.0);

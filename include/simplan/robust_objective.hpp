@@ -20,9 +20,11 @@ namespace simplan {
 
 class RobustObjective {
  public:
-  // The problem's ensemble (problem.robustness) drawn from `seed`; scenario 0 is `nominal` itself.
+  // The problem's ensemble (problem.robustness) drawn from `seed`; scenario 0 is `nominal` itself, or
+  // its copy with the goal's soft limits scaled by robustness.goal_margin when that is below 1.
   RobustObjective(const MotionObjective& nominal, unsigned long long seed);
-  // Given scenarios; with include_nominal world 0 is `nominal` and `scenarios` follow it.
+  // Given scenarios, with the problem's own goal limits (a check); with include_nominal world 0 is
+  // `nominal` and `scenarios` follow it.
   RobustObjective(const MotionObjective& nominal, std::vector<Scenario> scenarios, bool include_nominal);
   ~RobustObjective();
 
@@ -41,7 +43,7 @@ class RobustObjective {
   std::vector<Scenario> scenarios_;
   std::vector<std::unique_ptr<World>> owned_;
   std::vector<const MotionObjective*> worlds_;
-  void build(bool include_nominal);
+  void build(bool include_nominal, double goal_margin);
 };
 
 // The seed of the problem's ensemble for a search seed (robustness.seed when set).

@@ -57,6 +57,11 @@ struct RobustnessSettings {
   // others only while a gene can still rank among the generation's best `racing_keep` fraction.
   bool racing = true;
   double racing_keep = 0;          // 0: the algorithm's own (paper-ea's elite 0.3, CMA-ES's parents 0.5)
+  // Planning asks every world to end within this fraction of the goal's soft limits (root position
+  // and rotation), so that fresh worlds, which the plan never saw, still end within the limits
+  // themselves: the objective has no gradient inside the soft limits, and a plan feasible on K worlds
+  // otherwise ends at their edge.
+  double goal_margin = 1.0;
   // 0: drawn from the search seed, so that every seed plans against its own ensemble.
   unsigned long long seed = 0;
   ParameterSet params;             // link and joint groups, and the model parameters that vary

@@ -123,7 +123,7 @@ void readRobustness(const YamlReader& r, const YAML::Node& n, const Model& m, Ro
   const std::string s = kSection;
   r.checkKeys(n, s, {"scenarios", "aggregate", "cvar_fraction", "feasible_fraction", "racing", "racing_keep", "seed",
                      "link_groups", "joint_groups", "perturb", "drag_anchor_probability",
-                     "carry_start_anchors_probability", "from_identification", "sigmas"});
+                     "carry_start_anchors_probability", "from_identification", "sigmas", "goal_margin"});
   out.line = YamlReader::line(n);
   if (n["scenarios"]) {
     out.scenarios = r.toInt(n["scenarios"], s + ".scenarios");
@@ -141,6 +141,10 @@ void readRobustness(const YamlReader& r, const YAML::Node& n, const Model& m, Ro
     if (!(out.cvar_fraction > 0 && out.cvar_fraction <= 1)) r.fail(n["cvar_fraction"], s + ".cvar_fraction", "must be in (0, 1]");
   }
   if (n["feasible_fraction"]) out.feasible_fraction = probability(r, n["feasible_fraction"], s + ".feasible_fraction");
+  if (n["goal_margin"]) {
+    out.goal_margin = r.toDouble(n["goal_margin"], s + ".goal_margin");
+    if (!(out.goal_margin > 0 && out.goal_margin <= 1)) r.fail(n["goal_margin"], s + ".goal_margin", "must be in (0, 1]");
+  }
   if (n["racing"]) out.racing = r.toBool(n["racing"], s + ".racing");
   if (n["racing_keep"]) {
     out.racing_keep = r.toDouble(n["racing_keep"], s + ".racing_keep");

@@ -17,7 +17,7 @@ struct RobustObjective::World {
 RobustObjective::RobustObjective(const MotionObjective& nominal, unsigned long long seed)
     : nominal_(nominal), settings_(nominal.problem().robustness) {
   scenarios_ = drawScenarios(settings_, nominal.problem().sim.anchor, std::max(1, settings_.scenarios), seed, true);
-  build(true);
+  build(true, settings_.goal_margin);
 }
 
 RobustObjective::RobustObjective(const MotionObjective& nominal, std::vector<Scenario> scenarios, bool include_nominal)
@@ -29,15 +29,15 @@ RobustObjective::RobustObjective(const MotionObjective& nominal, std::vector<Sce
     scenarios_ = std::move(scenarios);
   }
   if (scenarios_.empty()) throw Error("", 0, "scenarios", "a robust objective needs at least one world");
-  build(include_nominal);
+  build(include_nominal, 1.0);
 }
 
 RobustObjective::~RobustObjective() = default;
 
-void RobustObjective::build(bool include_nominal) {
+void RobustObjective::build(bool include_nominal, double margin) {
   const Model& m = nominal_.model();
   for (size_t k = 0; k < scenarios_.size(); ++k) {
-    if (k == 0 && include_nominal) {
+    if (k == 0 && include_nominal && margin == 1.0) {
       worlds_.push_back(&nominal_);
       continue;
     }
@@ -47,6 +47,8 @@ void RobustObjective::build(bool include_nominal) {
     w->problem = nominal_.problem();
     w->problem.start_pitch += s.start_pitch;
     w->problem.sim.anchor = s.anchor;
+    w->problem.objective.root_position.soft *= margin;
+    w->problem.objective.root_rotation.soft *= margin;
     RolloutConditions c;
     c.joint_offset = calibrationOf(m, settings_.params, s.params.data()).joint_offset;
     c.latency_steps = s.latency_steps;
@@ -98,7 +100,6 @@ void evaluateBatch(const RobustnessSettings& st, int K, const std::function<doub
     if (results.size() != tasks.size()) throw std::logic_error("task function returned the wrong number of values");
     for (size_t t = 0; t < tasks.size(); ++t) {
       const WorldTask& w = tasks[t];
-      if (static_cast<int>(f[w.gene].size()) != w.world) throw std::logic_error("worlds must be rolled out in order");
       f[w.gene].push_back(std::isfinite(results[t].f) ? results[t].f : 1e300);
       feasible[w.gene] += results[t].feasible ? 1 : 0;
     }
@@ -131,6 +132,13 @@ void evaluateBatch(const RobustnessSettings& st, int K, const std::function<doub
     out[order[r]] = combine(st, K, f[order[r]], feasible[order[r]]);
     done.push_back(out[order[r]].f);
   }
+  // The others meet the worlds that scored worst on those first: their bounds then rise fastest.
+  std::vector<double> hurt(K, 0.0);
+  for (int r = 0; r < m; ++r)
+    for (int k = 1; k < K; ++k) hurt[k] += f[order[r]][k] / m;
+  std::vector<int> worlds;
+  for (int k = 1; k < K; ++k) worlds.push_back(k);
+  std::stable_sort(worlds.begin(), worlds.end(), [&](int a, int b) { return hurt[a] > hurt[b]; });
   auto bar = [&] {
     std::nth_element(done.begin(), done.begin() + (m - 1), done.end());
     return done[m - 1];
@@ -149,7 +157,7 @@ void evaluateBatch(const RobustnessSettings& st, int K, const std::function<doub
       next.push_back(i);
     }
     alive.swap(next);
-    for (int i : alive) tasks.push_back({i, static_cast<int>(f[i].size())});
+    for (int i : alive) tasks.push_back({i, worlds[f[i].size() - 1]});
     if (tasks.empty()) break;
     runTasks();
     next.clear();

@@ -61,10 +61,12 @@ json termsToJson(const RolloutTerms& t) {
 std::string historyCsv(const std::vector<GenerationRecord>& h) {
   std::ostringstream s;
   s << std::setprecision(17)
-    << "generation,rollouts,seconds,best,generation_best,generation_median,generation_feasible,rollouts_per_second\n";
+    << "generation,rollouts,seconds,best,generation_best,generation_median,generation_feasible,rollouts_per_second,genes,"
+       "generation_rollouts\n";
   for (const auto& r : h)
     s << r.generation << ',' << r.rollouts << ',' << r.seconds << ',' << r.best << ',' << r.generation_best << ','
-      << r.generation_median << ',' << r.generation_feasible << ',' << r.rollouts_per_second << '\n';
+      << r.generation_median << ',' << r.generation_feasible << ',' << r.rollouts_per_second << ',' << r.genes << ','
+      << r.generation_rollouts << '\n';
   return s.str();
 }
 
@@ -248,12 +250,14 @@ PlanResult plan(const MotionObjective& obj, const PlanOptions& options) {
       remaining += std::to_string(left) + " rollouts left (~" + std::to_string(static_cast<long>(eta)) + " s)";
     }
     if (remaining.empty()) remaining = "until stagnation";
-    char worlds[96] = "";
+    char worlds[128] = "";
     if (robust.size() > 1)
-      std::snprintf(worlds, sizeof worlds, " | %d worlds, %.2f rollouts/gene", robust.size(),
-                    rec.genes > 0 ? double(rec.generation_rollouts) / rec.genes : 0.0);
-    std::fprintf(stderr, "gen %4d  best %s%s%s  | %d feasible of gen, %.0f rollouts/s, %ld rollouts, %.1f s, %s\n",
-                 rec.generation, robust.size() > 1 ? "nominal " : "", termsLine(shown).c_str(), worlds,
+      std::snprintf(worlds, sizeof worlds, "gen %4d  robust best %.4g over %d worlds, %.2f rollouts/gene | nominal ",
+                    rec.generation, rec.best, robust.size(), rec.genes > 0 ? double(rec.generation_rollouts) / rec.genes : 0.0);
+    else
+      std::snprintf(worlds, sizeof worlds, "gen %4d  best ", rec.generation);
+    std::fprintf(stderr, "%s%s  | %d feasible of gen, %.0f rollouts/s, %ld rollouts, %.1f s, %s\n", worlds,
+                 termsLine(shown).c_str(),
                  rec.generation_feasible, rec.rollouts_per_second, rec.rollouts, rec.seconds, remaining.c_str());
   };
 
@@ -262,7 +266,12 @@ PlanResult plan(const MotionObjective& obj, const PlanOptions& options) {
   result.worlds = robust.size();
   result.search = minimize(obj.dim(), batch, so);
   result.best_gene = result.search.best_x;
-  result.best = rollouts.evaluate(result.best_gene, 0);
+  // The nominal world with the problem's own limits (the ensemble's world 0 may have a goal margin).
+  const auto nominalTerms = [&](const VecX& gene) {
+    auto d = obj.makeRolloutData();
+    return obj.evaluate(gene, *d);
+  };
+  result.best = nominalTerms(result.best_gene);
   result.stage1_best = result.best;
   // The best gene's score over every world, without racing.
   const auto robustOf = [&](const VecX& gene) {
