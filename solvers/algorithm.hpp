@@ -66,7 +66,9 @@ class Algorithm {
   virtual void load(const nlohmann::json& state) = 0;
 };
 
-std::unique_ptr<Algorithm> makePaperEA(int dim, int population);
-std::unique_ptr<Algorithm> makeCmaes(int dim, int population);
+// `initial`: points of the very first generation (paper-ea: they replace its first random genes;
+// CMA-ES: the first one is its first mean).
+std::unique_ptr<Algorithm> makePaperEA(int dim, int population, std::vector<VecX> initial = {});
+std::unique_ptr<Algorithm> makeCmaes(int dim, int population, std::vector<VecX> initial = {});
 
 }  // namespace simplan::solvers

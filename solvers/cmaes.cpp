@@ -18,10 +18,12 @@ constexpr double kInitialSigma = 0.3;  // of the unit box
 
 class Cmaes final : public Algorithm {
  public:
-  Cmaes(int dim, int population) : n_(dim), lambda0_(population) { }
+  Cmaes(int dim, int population, std::vector<VecX> initial)
+      : n_(dim), lambda0_(population),
+        m0_(initial.empty() ? VecX::Constant(dim, 0.5) : VecX(initial[0].cwiseMax(0.0).cwiseMin(1.0))) {}
 
   std::vector<VecX> ask(Random& rng) override {
-    if (lambda_ == 0) start(rng, lambda0_, VecX::Constant(n_, 0.5));
+    if (lambda_ == 0) start(rng, lambda0_, m0_);
     std::vector<VecX> out;
     for (int k = 0; k < lambda_; ++k) {
       VecX z(n_);
@@ -134,6 +136,7 @@ class Cmaes final : public Algorithm {
   }
 
   int n_, lambda0_, lambda_ = 0, g_ = 0, stall_ = 0, restarts_ = 0;
+  VecX m0_;  // the first start's mean
   double sigma_ = kInitialSigma, run_best_ = 0;
   VecX m_, pc_, ps_, D_;
   MatX C_, B_;
@@ -141,8 +144,8 @@ class Cmaes final : public Algorithm {
 
 }  // namespace
 
-std::unique_ptr<Algorithm> makeCmaes(int dim, int population) {
-  return std::make_unique<Cmaes>(dim, population > 0 ? population : 64);
+std::unique_ptr<Algorithm> makeCmaes(int dim, int population, std::vector<VecX> initial) {
+  return std::make_unique<Cmaes>(dim, population > 0 ? population : 64, std::move(initial));
 }
 
 }  // namespace simplan::solvers

@@ -36,7 +36,8 @@ constexpr double kImprovement = 1e-2;       // relative
 
 class PaperEA final : public Algorithm {
  public:
-  PaperEA(int dim, int population) : dim_(dim), population_(std::max(population, 4)) {
+  PaperEA(int dim, int population, std::vector<VecX> initial)
+      : dim_(dim), population_(std::max(population, 4)), initial_(std::move(initial)) {
     elite_ = std::max(2, static_cast<int>(std::lround(kEliteFraction * population_)));
   }
 
@@ -46,6 +47,8 @@ class PaperEA final : public Algorithm {
       for (int i = 0; i < population_; ++i) {
         VecX x(dim_);
         for (int d = 0; d < dim_; ++d) x[d] = rng.uniform();
+        // Only the run's first population, not a restart's: a restart is meant to leave the basin.
+        if (restarts_ == 0 && i < static_cast<int>(initial_.size())) x = initial_[i].cwiseMax(0.0).cwiseMin(1.0);
         out.push_back(x);
       }
       return out;
@@ -151,6 +154,7 @@ class PaperEA final : public Algorithm {
   }
 
   int dim_, population_, elite_;
+  std::vector<VecX> initial_;
   std::vector<VecX> pop_, sigma_;  // sorted best first, with each gene's step sizes
   std::vector<double> f_;
   std::vector<VecX> asked_sigma_;  // step sizes of the points last asked
@@ -160,8 +164,8 @@ class PaperEA final : public Algorithm {
 
 }  // namespace
 
-std::unique_ptr<Algorithm> makePaperEA(int dim, int population) {
-  return std::make_unique<PaperEA>(dim, population > 0 ? population : 1024);
+std::unique_ptr<Algorithm> makePaperEA(int dim, int population, std::vector<VecX> initial) {
+  return std::make_unique<PaperEA>(dim, population > 0 ? population : 1024, std::move(initial));
 }
 
 }  // namespace simplan::solvers

@@ -401,8 +401,8 @@ SearchSummary minimize(int dim, const BatchFunction& f, const SearchOptions& opt
   if (const std::string why = options.validate(); !why.empty()) throw Error("", 0, "search", why);
   if (dim < 1) throw Error("", 0, "search", "nothing to search (0 genes)");
   Driver d(options, dim, f);
-  if (options.algorithm == "paper-ea") return runAskTell(d, solvers::makePaperEA(dim, options.population));
-  if (options.algorithm == "cmaes") return runAskTell(d, solvers::makeCmaes(dim, options.population));
+  if (options.algorithm == "paper-ea") return runAskTell(d, solvers::makePaperEA(dim, options.population, options.initial));
+  if (options.algorithm == "cmaes") return runAskTell(d, solvers::makeCmaes(dim, options.population, options.initial));
   if (options.algorithm.rfind("nlopt:", 0) == 0) return runNlopt(d, options.algorithm.substr(6));
   throw Error("", 0, "algorithm", "unknown search algorithm '" + options.algorithm +
                                       "' (expected paper-ea, cmaes or nlopt:NAME)");

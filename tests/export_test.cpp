@@ -44,11 +44,12 @@ std::string readFile(const fs::path& p) {
   return s.str();
 }
 
-// A planning run of the sit-down problem small enough to take a fraction of a second.
+// A planning run of the sit-down problem small enough to take a fraction of a second (with its
+// robustness check on 4 fresh worlds).
 fs::path planRun(const std::string& name, const std::string& extra = "--no-pictures") {
   const fs::path dir = scratch(name) / "run";
   const auto r = test::run(kBin + " plan " + q(kSrc + "/problems/sit_down.yaml") + " --out " + q(dir.string()) +
-                           " --budget-rollouts 16 --population 8 --threads 1 --quiet " + extra);
+                           " --budget-rollouts 16 --population 8 --threads 1 --quiet --robustness-scenarios 4 " + extra);
   EXPECT_EQ(r.exit_code, 0) << r.output;
   return dir;
 }
@@ -334,6 +335,9 @@ TEST(PlanPictures, PlanWritesMatPlotsStripAndViewerByDefault) {
   if (!haveProgram("octave-cli")) GTEST_SKIP() << "octave-cli not installed: plan writes no PNG plots";
   for (const char* name : {"objective.png", "root_attitude.png", "joint_tracking.png", "foot_forces.png"})
     expectPicture(run / name);
+  // The robustness check's panels, one per perturbed quantity of the problem.
+  EXPECT_TRUE(fs::exists(run / "robustness.csv"));
+  expectPicture(run / "robustness.png", 600, 400);
 }
 
 TEST(PlanPictures, NoPicturesWritesTheMatOnly) {

@@ -40,6 +40,7 @@ struct WorldOutcome {
 struct RobustnessCheck {
   unsigned long long seed = 0;
   std::vector<std::string> quantities;  // names of the perturbed quantities, the worlds' value order
+  double soft_position = 0.1, soft_rotation = 0.2;  // the goal's soft limits the worlds are judged by
   WorldOutcome nominal;
   std::vector<WorldOutcome> worlds;
   int reached = 0;
@@ -52,8 +53,10 @@ struct RobustnessCheck {
 // `nominal` is the problem's objective on its nominal robot; its robustness settings give the ranges.
 RobustnessCheck checkRobustness(const MotionObjective& nominal, const VecX& gene, const RobustnessCheckOptions& options);
 
-// robustness.csv (one row per world: index, reached, feasible, fall_time, root_distance,
-// root_rotation, objective, anchor, carry_start_anchors, then each quantity) and the JSON section.
+// robustness.csv (one row per world: index, reached, feasible, fall_time, goal_error (the larger of
+// root distance and rotation as fractions of their soft limits: above 1 misses the goal),
+// root_distance, root_rotation, objective, anchor, carry_start_anchors, then each quantity) and the
+// JSON section.
 std::string robustnessCsv(const RobustnessCheck& c);
 std::string robustnessJson(const RobustnessCheck& c);
 

@@ -54,6 +54,9 @@ struct SearchOptions {
   // uninterrupted one would.
   std::string checkpoint;
   bool resume = false;
+  // Points of the run's first generation (paper-ea; CMA-ES starts its first mean at the first one;
+  // NLopt ignores them). Each in [0, 1]^dim.
+  std::vector<VecX> initial;
   std::function<void(const GenerationRecord&, const VecX& best_x)> on_generation;
   // Returns "" when valid, else why not.
   std::string validate() const;

@@ -205,6 +205,10 @@ RacingOptions racingOptionsOf(const RobustnessSettings& st, const std::string& a
   return r;
 }
 
+namespace {
+constexpr int kStraightGenes = 4;
+}  // namespace
+
 PlanResult plan(const MotionObjective& obj, const PlanOptions& options) {
   const RobustObjective robust(obj, ensembleSeed(obj.problem(), options.search.seed));
   WorldRollouts rollouts(robust, options.threads);
@@ -214,6 +218,13 @@ PlanResult plan(const MotionObjective& obj, const PlanOptions& options) {
     std::filesystem::create_directories(options.out_dir);
     so.checkpoint = (std::filesystem::path(options.out_dir) / "checkpoint.json").string();
   }
+  // The first generation holds the straight path from start to goal at durations across t_m's range:
+  // where it nearly works (a turn on the spot) the search starts from a motion that completes.
+  if (so.initial.empty())
+    for (int i = 0; i < kStraightGenes; ++i) {
+      const GeneMap& g = obj.genes();
+      so.initial.push_back(obj.straightGene(g.duration_min + (g.duration_max - g.duration_min) * (i + 0.5) / kStraightGenes));
+    }
   const BatchFunction local = [&](const std::vector<VecX>& x, std::vector<Evaluation>& out) { rollouts(x, out); };
   // Every round of a robust batch goes to this process's threads, or through the caller's
   // distribution (MPI) with the tasks encoded as points.

@@ -39,6 +39,8 @@ RobustnessCheck checkRobustness(const MotionObjective& nominal, const VecX& gene
   RobustnessCheck c;
   c.seed = o.seed != 0 ? o.seed : freshSeed(o.run_seed);
   for (const Perturbation& p : st.perturbations) c.quantities.push_back(p.name);
+  c.soft_position = nominal.problem().objective.root_position.soft;
+  c.soft_rotation = nominal.problem().objective.root_rotation.soft;
 
   const RobustObjective worlds(nominal, drawScenarios(st, nominal.problem().sim.anchor, o.scenarios, c.seed, false), true);
   std::vector<RolloutTerms> terms(worlds.size());
@@ -78,11 +80,13 @@ RobustnessCheck checkRobustness(const MotionObjective& nominal, const VecX& gene
 
 std::string robustnessCsv(const RobustnessCheck& c) {
   std::ostringstream s;
-  s << std::setprecision(10) << "world,reached,feasible,fall_time,root_distance,root_rotation,objective,anchor,carry_start_anchors";
+  s << std::setprecision(10)
+    << "world,reached,feasible,fall_time,goal_error,root_distance,root_rotation,objective,anchor,carry_start_anchors";
   for (const std::string& q : c.quantities) s << ',' << q;
   s << '\n';
   auto row = [&](int index, const WorldOutcome& w) {
     s << index << ',' << (w.reached ? 1 : 0) << ',' << (w.terms.feasible ? 1 : 0) << ',' << w.fall_time << ','
+      << std::max(w.judged.root_distance / c.soft_position, w.judged.root_rotation / c.soft_rotation) << ','
       << w.judged.root_distance << ',' << w.judged.root_rotation << ',' << w.terms.objective << ','
       << (w.scenario.anchor == AnchorMode::Drag ? "drag" : "reset") << ',' << (w.scenario.carry_start_anchors ? 1 : 0);
     for (const auto& [name, v] : w.scenario.values) s << ',' << v;
