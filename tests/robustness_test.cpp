@@ -464,6 +464,44 @@ TEST(Racing, PaperEaFollowsTheSamePathAsWithoutRacing) {
   }
 }
 
+// Common random numbers: every gene of a batch meets the same worlds, so a gene's score does not
+// depend on its batch; and racing on the real objective scores the batch's best exactly.
+TEST(RobustObjective, EveryGeneMeetsTheSameWorldsAndRacingKeepsTheBestExact) {
+  const fs::path dir = tempDir("crn");
+  const Model m = loadRobot(kHumanoid, {});
+  const Problem p = readProblem(problemWith(dir, kEnsemble), m);
+  const MotionObjective nominal(m, p);
+  const RobustObjective worlds(nominal, 9);
+  WorldRollouts rollouts(worlds, 2);
+  const TaskFunction run = [&](const std::vector<VecX>& genes, const std::vector<WorldTask>& tasks,
+                               std::vector<Evaluation>& out) {
+    std::vector<VecX> x;
+    for (const WorldTask& t : tasks) x.push_back(WorldRollouts::encode(genes[t.gene], t.world));
+    rollouts(x, out);
+  };
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<double> u(0.3, 0.7);
+  std::vector<VecX> genes(12, VecX(nominal.dim()));
+  for (VecX& g : genes)
+    for (int d = 0; d < g.size(); ++d) g[d] = u(rng);
+  genes[0] = nominal.straightGene(1.2);
+  genes[11] = genes[0];
+  std::vector<Evaluation> full, raced, alone;
+  evaluateBatch(worlds, genes, run, RacingOptions{false, 0.3}, full);
+  evaluateBatch(worlds, genes, run, RacingOptions{true, 0.3}, raced);
+  evaluateBatch(worlds, {genes[0]}, run, RacingOptions{false, 0.3}, alone);
+  EXPECT_EQ(full[0].f, full[11].f);
+  EXPECT_EQ(full[0].f, alone[0].f);
+  // The straight gene in world k is the world's own rollout of it.
+  double mean = 0;
+  for (int k = 0; k < worlds.size(); ++k) mean += rollouts.evaluate(genes[0], k).objective / worlds.size();
+  EXPECT_NEAR(full[0].f, mean, 1e-9 * mean);
+  std::vector<int> order(genes.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return full[a].f < full[b].f; });
+  for (int r = 0; r < 4; ++r) EXPECT_EQ(raced[order[r]].f, full[order[r]].f) << "rank " << r;  // ceil(0.3 x 12)
+}
+
 TEST(RobustPlan, SameResultOnOneAndTwoThreadsAndItsEnsembleInResult) {
   const fs::path dir = tempDir("threads");
   const Model m = loadRobot(kHumanoid, {});
@@ -499,26 +537,15 @@ TEST(RobustPlan, KilledRunResumesToTheUninterruptedResultAndIsChecked) {
   const fs::path dir = tempDir("kill");
   const std::string problem = problemWith(dir, kEnsemble, "p.yaml", "{population: 24, seed: 3}");
   const std::string bin = SIMPLAN_BINARY;
-  const std::string budget = " --budget-rollouts 900 --threads 1 --quiet --no-pictures --no-robustness";
-  auto r = test::run(bin + " plan " + problem + " --out " + (dir / "whole").string() + budget);
-  ASSERT_EQ(r.exit_code, 0) << r.output;
-
-  const fs::path killed = dir / "killed";
-  const int generations = test::runAndKillAfterGenerations(
-      {bin, "plan", problem, "--out", killed.string(), "--budget-rollouts", "900", "--threads", "1", "--quiet",
-       "--no-pictures", "--no-robustness"},
-      killed, 3);
-  ASSERT_GE(generations, 3) << "no checkpoint appeared";
-  ASSERT_FALSE(fs::exists(killed / "result.json")) << "the run finished before it was killed; make it longer";
-  r = test::run(bin + " plan " + problem + " --out " + killed.string() + budget + " --resume");
-  ASSERT_EQ(r.exit_code, 0) << r.output;
-  const auto a = nlohmann::json::parse(std::ifstream(dir / "whole" / "result.json"));
-  const auto b = nlohmann::json::parse(std::ifstream(killed / "result.json"));
+  const test::ResumedRun run = test::planWholeAndKilledThenResumed(
+      problem, dir, {"--budget-rollouts", "900", "--threads", "1", "--quiet", "--no-pictures", "--no-robustness"});
+  const nlohmann::json &a = run.whole, &b = run.resumed;
+  ASSERT_FALSE(a.is_null() || b.is_null());
   EXPECT_EQ(a["gene"], b["gene"]);
   EXPECT_EQ(a["ensemble"]["objective"], b["ensemble"]["objective"]);
   EXPECT_EQ(a["rollouts"], b["rollouts"]);
 
-  r = test::run(bin + " robustness " + (dir / "whole").string() + " --scenarios 6 --no-pictures --threads 2");
+  auto r = test::run(bin + " robustness " + (dir / "whole").string() + " --scenarios 6 --no-pictures --threads 2");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("fresh worlds"), std::string::npos) << r.output;
   const auto c = nlohmann::json::parse(std::ifstream(dir / "whole" / "robustness.json"));

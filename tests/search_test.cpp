@@ -230,22 +230,11 @@ TEST(Plan, KilledRunResumesToTheUninterruptedResult) {
   const fs::path dir = tempDir("kill");
   const std::string problem = smallProblem(dir);
   const std::string bin = SIMPLAN_BINARY;
-  const std::string budget = " --budget-rollouts 480 --threads 1 --quiet --no-pictures";
-  auto r = test::run(bin + " plan " + problem + " --out " + (dir / "whole").string() + budget);
-  ASSERT_EQ(r.exit_code, 0) << r.output;
-
+  const std::vector<std::string> budget = {"--budget-rollouts", "480", "--threads", "1", "--quiet", "--no-pictures"};
+  const test::ResumedRun run = test::planWholeAndKilledThenResumed(problem, dir, budget);
   const fs::path killed = dir / "killed";
-  const int generations = test::runAndKillAfterGenerations(
-      {bin, "plan", problem, "--out", killed.string(), "--budget-rollouts", "480", "--threads", "1", "--quiet",
-       "--no-pictures"},
-      killed, 3);
-  ASSERT_GE(generations, 3) << "no checkpoint appeared";
-  ASSERT_FALSE(fs::exists(killed / "result.json")) << "the run finished before it was killed; make it longer";
-
-  r = test::run(bin + " plan " + problem + " --out " + killed.string() + budget + " --resume");
-  ASSERT_EQ(r.exit_code, 0) << r.output;
-  const auto a = nlohmann::json::parse(std::ifstream(dir / "whole" / "result.json"));
-  const auto b = nlohmann::json::parse(std::ifstream(killed / "result.json"));
+  const nlohmann::json &a = run.whole, &b = run.resumed;
+  ASSERT_FALSE(a.is_null() || b.is_null());
   EXPECT_EQ(a["gene"], b["gene"]);
   EXPECT_EQ(a["objective"], b["objective"]);
   EXPECT_EQ(a["terms"], b["terms"]);
@@ -254,7 +243,8 @@ TEST(Plan, KilledRunResumesToTheUninterruptedResult) {
   for (const char* f : {"history.csv", "best_trajectory.csv"}) EXPECT_TRUE(fs::exists(killed / f)) << f;
 
   // Resuming without a checkpoint is a user error.
-  r = test::run(bin + " plan " + problem + " --out " + (dir / "nothing").string() + budget + " --resume");
+  const auto r = test::run(bin + " plan " + problem + " --out " + (dir / "nothing").string() +
+                           " --budget-rollouts 480 --quiet --resume");
   EXPECT_EQ(r.exit_code, 2) << r.output;
 }
 

@@ -136,4 +136,27 @@ int runAndKillAfterGenerations(const std::vector<std::string>& argv, const std::
   return seen;
 }
 
+ResumedRun planWholeAndKilledThenResumed(const std::string& problem, const std::filesystem::path& dir,
+                                         const std::vector<std::string>& args) {
+  namespace fs = std::filesystem;
+  const std::string bin = SIMPLAN_BINARY;
+  std::string joined;
+  for (const std::string& a : args) joined += " " + a;
+  ResumedRun out;
+  auto r = run(bin + " plan " + problem + " --out " + (dir / "whole").string() + joined);
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  const fs::path killed = dir / "killed";
+  std::vector<std::string> argv = {bin, "plan", problem, "--out", killed.string()};
+  argv.insert(argv.end(), args.begin(), args.end());
+  const int generations = runAndKillAfterGenerations(argv, killed, 3);
+  EXPECT_GE(generations, 3) << "no checkpoint appeared";
+  EXPECT_FALSE(fs::exists(killed / "result.json")) << "the run finished before it was killed; make it longer";
+  r = run(bin + " plan " + problem + " --out " + killed.string() + joined + " --resume");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  std::ifstream a(dir / "whole" / "result.json"), b(killed / "result.json");
+  if (a) out.whole = nlohmann::json::parse(a);
+  if (b) out.resumed = nlohmann::json::parse(b);
+  return out;
+}
+
 }  // namespace simplan::test

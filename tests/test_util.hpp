@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "simplan/model.hpp"
 
 namespace simplan::test {
@@ -34,6 +36,16 @@ CommandResult run(const std::string& command);
 // generations the last checkpoint recorded (0: none appeared).
 int runAndKillAfterGenerations(const std::vector<std::string>& argv, const std::filesystem::path& out_dir,
                                int generations);
+
+// `simplan plan problem` run whole into dir/whole, and run into dir/killed, killed after 3
+// checkpointed generations and resumed, with the same extra arguments `args` (a budget in rollouts
+// and --threads 1, so that both end at the same place). Test failures are reported in the caller's
+// test; the result.json of each is returned (null where one is missing).
+struct ResumedRun {
+  nlohmann::json whole, resumed;
+};
+ResumedRun planWholeAndKilledThenResumed(const std::string& problem, const std::filesystem::path& dir,
+                                         const std::vector<std::string>& args);
 
 // Max |a - b| / max(|b|, floor) over entries.
 double maxRelativeError(const VecX& a, const VecX& b, double floor = 1.0);
