@@ -139,7 +139,7 @@ target_compile_definitions(simplan PRIVATE SIMPLAN_SOURCE_DIR="${CMAKE_CURRENT_S
 
 # simplan replay: a run's motion in MuJoCo against simplan's own rollout.
 target_sources(simplan_core PRIVATE src/replay/replay.cpp)
-target_sources(simplan PRIVATE src/cli/cmd_replay.cpp src/cli/cmd_robustness.cpp)
+target_sources(simplan PRIVATE src/cli/cmd_replay.cpp src/cli/cmd_robustness.cpp src/cli/run_result.cpp)
 
 # MPI across ranks (plan, bench rollouts; include/simplan/mpi_evaluator.hpp). Optional: without it
 # the same binary runs as one process. Every MPI call is in one file, a library of its own, so that

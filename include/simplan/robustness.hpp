@@ -72,6 +72,10 @@ struct RobustnessSettings {
   double sigmas = 2;
   int line = 0;                      // of the section, for messages
   bool enabled() const { return scenarios > 1; }
+  // Whether a drawn world can differ from the nominal one at all (what a robustness check needs).
+  bool perturbsAnything() const {
+    return !perturbations.empty() || drag_anchor_probability > 0 || carry_start_anchors_probability > 0;
+  }
 };
 
 struct Scenario {

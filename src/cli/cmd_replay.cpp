@@ -11,6 +11,7 @@
 
 #include "cli/commands.hpp"
 #include "cli/octave.hpp"
+#include "cli/run_result.hpp"
 #include "simplan/error.hpp"
 #include "simplan/objective.hpp"
 #include "simplan/problem.hpp"
@@ -33,17 +34,6 @@ int writeReplayPlots(const std::string& dir, std::string& note) {
                                note);
 }
 
-nlohmann::json readResult(const std::string& run_dir) {
-  const std::string path = (std::filesystem::path(run_dir) / "result.json").string();
-  std::ifstream in(path);
-  if (!in) throw Error(path, 0, "", "cannot open file (is this a planning run's folder?)");
-  try {
-    return nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {
-    throw Error(path, 0, "", std::string("not JSON: ") + e.what());
-  }
-}
-
 void printEngine(const char* name, const EngineReplay& e, const ObjectiveParams& op) {
   std::printf("  %-8s %s: root %.3f m (soft %.3g), %.3f rad (soft %.3g) from the goal at the end", name,
               e.reached ? "reached" : "NOT reached", e.root_distance, op.root_position.soft, e.root_rotation,
@@ -58,8 +48,8 @@ int runReplay(const ReplayArgs& args) {
   if (args.engine != "mujoco") throw Error("", 0, "--engine", "unknown engine '" + args.engine + "' (known: mujoco)");
   if (args.targets != "gene" && args.targets != "csv")
     throw Error("", 0, "--targets", "must be gene or csv, got '" + args.targets + "'");
-  const nlohmann::json result = readResult(args.run_dir);
-  const std::string result_path = (std::filesystem::path(args.run_dir) / "result.json").string();
+  const nlohmann::json result = readRunResult(args.run_dir);
+  const std::string result_path = runResultPath(args.run_dir);
   const std::string problem_path = runProblemPath(args.run_dir, args.problem);
   const Model model = loadRobot(robotPathOf(problem_path), {});
   const Problem problem = readProblem(problem_path, model);
@@ -70,17 +60,7 @@ int runReplay(const ReplayArgs& args) {
 
   ReplayResult r;
   if (args.targets == "gene") {
-    std::vector<double> g;
-    try {
-      g = result.at("gene").get<std::vector<double>>();
-    } catch (const nlohmann::json::exception& e) {
-      throw Error(result_path, 0, "gene", std::string("not a planning result: ") + e.what());
-    }
-    if (static_cast<int>(g.size()) != objective.dim())
-      throw Error(result_path, 0, "gene",
-                  "has " + std::to_string(g.size()) + " values but the problem has " + std::to_string(objective.dim()) +
-                      " genes: the run was made for another problem");
-    r = replayGeneInMujoco(objective, Eigen::Map<const VecX>(g.data(), static_cast<Eigen::Index>(g.size())), o);
+    r = replayGeneInMujoco(objective, runGene(result, result_path, objective.dim()), o);
   } else {
     // The recorded targets, one row per step (docs/formats.md), held after the last row.
     const CsvTable table = readCsvTable((std::filesystem::path(args.run_dir) / "best_trajectory.csv").string());

@@ -3,10 +3,10 @@
 
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 
 #include "cli/commands.hpp"
 #include "cli/octave.hpp"
+#include "cli/run_result.hpp"
 #include "config/robustness.hpp"
 #include "simplan/error.hpp"
 #include "simplan/problem.hpp"
@@ -21,16 +21,6 @@ using json = nlohmann::json;
 
 namespace {
 
-json readJson(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw Error(path, 0, "", "cannot open file (is this a planning run's folder?)");
-  try {
-    return json::parse(in);
-  } catch (const json::exception& e) {
-    throw Error(path, 0, "", std::string("not JSON: ") + e.what());
-  }
-}
-
 // The ranges of another file: its `robustness:` section (a problem file, or a file of that section alone).
 void replaceRanges(const std::string& path, const Model& model, Problem& problem) {
   const config::YamlReader r(path);
@@ -44,29 +34,23 @@ void replaceRanges(const std::string& path, const Model& model, Problem& problem
 }  // namespace
 
 void writeRobustnessCheck(const RobustnessArgs& args) {
-  const std::string result_path = (fs::path(args.run_dir) / "result.json").string();
-  json result = readJson(result_path);
+  const std::string result_path = runResultPath(args.run_dir);
+  json result = readRunResult(args.run_dir);
   const std::string problem_path = runProblemPath(args.run_dir, args.problem);
   const Model model = loadRobot(robotPathOf(problem_path), {});
   Problem problem = readProblem(problem_path, model);
   if (!args.ranges.empty()) replaceRanges(args.ranges, model, problem);
-  if (problem.robustness.perturbations.empty() && problem.robustness.drag_anchor_probability == 0 &&
-      problem.robustness.carry_start_anchors_probability == 0)
+  if (!problem.robustness.perturbsAnything())
     throw Error(args.ranges.empty() ? problem_path : args.ranges, 0, "robustness",
                 "perturbs nothing: give the problem a robustness section, or --ranges FILE");
   const MotionObjective objective(model, problem);
-  std::vector<double> g;
+  const VecX gene = runGene(result, result_path, objective.dim());
   unsigned long long run_seed = 1;
   try {
-    g = result.at("gene").get<std::vector<double>>();
     if (result.contains("seed")) run_seed = result.at("seed").get<unsigned long long>();
   } catch (const json::exception& e) {
-    throw Error(result_path, 0, "gene", std::string("not a planning result: ") + e.what());
+    throw Error(result_path, 0, "seed", std::string("not a planning result: ") + e.what());
   }
-  if (static_cast<int>(g.size()) != objective.dim())
-    throw Error(result_path, 0, "gene",
-                "has " + std::to_string(g.size()) + " values but the problem has " + std::to_string(objective.dim()) +
-                    " genes: the run was made for another problem");
 
   RobustnessCheckOptions o;
   o.scenarios = args.scenarios;
@@ -74,8 +58,7 @@ void writeRobustnessCheck(const RobustnessArgs& args) {
   o.run_seed = run_seed;
   o.mujoco = !args.no_mujoco;
   o.threads = args.threads;
-  const RobustnessCheck c =
-      checkRobustness(objective, Eigen::Map<const VecX>(g.data(), static_cast<Eigen::Index>(g.size())), o);
+  const RobustnessCheck c = checkRobustness(objective, gene, o);
 
   writeFileAtomically((fs::path(args.run_dir) / "robustness.csv").string(), robustnessCsv(c));
   const std::string section = robustnessJson(c);
