@@ -45,6 +45,8 @@ class WorldRollouts {
   void operator()(const std::vector<VecX>& tasks, std::vector<Evaluation>& out);
   // The world's exact rollout of one gene on the calling thread (worker 0's data).
   RolloutTerms evaluate(const VecX& gene, int world);
+  // fn(world, d) for every world of the objective, in parallel, d the running worker's data of it.
+  void forEachWorld(const std::function<void(int world, SimData& d)>& fn);
 
  private:
   const RobustObjective& obj_;
@@ -67,6 +69,7 @@ struct PlanResult {
   int worlds = 1;
   Evaluation robust;
   std::vector<RolloutTerms> world_terms;
+  int feasibleWorlds() const;
 };
 
 PlanResult plan(const MotionObjective& objective, const PlanOptions& options);

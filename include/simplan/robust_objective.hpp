@@ -46,6 +46,10 @@ class RobustObjective {
   void build(bool include_nominal, double goal_margin);
 };
 
+// A gene's robust score and feasibility from its objectives in all K worlds and how many of them
+// were feasible (rollouts = K).
+Evaluation combineWorlds(const RobustnessSettings& settings, int K, const std::vector<double>& f, int feasible);
+
 // The seed of the problem's ensemble for a search seed (robustness.seed when set).
 unsigned long long ensembleSeed(const Problem& problem, unsigned long long search_seed);
 

@@ -75,10 +75,8 @@ int runPlan(const PlanArgs& args) {
   // stage 1's generations, and may go now.
   mpi.release();
   if (r.worlds > 1) {
-    int feasible = 0;
-    for (const RolloutTerms& t : r.world_terms) feasible += t.feasible ? 1 : 0;
     std::cout << "robust objective " << r.robust.f << " (" << (r.robust.feasible ? "feasible" : "infeasible") << ", "
-              << feasible << " of " << r.worlds << " worlds feasible, " << toString(problem.robustness.aggregate)
+              << r.feasibleWorlds() << " of " << r.worlds << " worlds feasible, " << toString(problem.robustness.aggregate)
               << "), " << static_cast<double>(r.search.rollouts) / std::max(1L, r.search.evaluations)
               << " rollouts per gene\n";
   }
@@ -96,9 +94,7 @@ int runPlan(const PlanArgs& args) {
               << r.stage2->rollouts << " rollouts in " << r.stage2->wall_seconds << " s\n";
   std::cout << "wrote " << args.out << "/result.json, history.csv, best_trajectory.csv\n";
   writeRunExtras(args.out, !args.no_pictures, args.quiet);
-  const RobustnessSettings& st = problem.robustness;
-  if (!args.no_robustness &&
-      (!st.perturbations.empty() || st.drag_anchor_probability > 0 || st.carry_start_anchors_probability > 0)) {
+  if (!args.no_robustness && problem.robustness.perturbsAnything()) {
     RobustnessArgs ra;
     ra.run_dir = args.out;
     ra.problem = args.problem;

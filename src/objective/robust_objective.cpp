@@ -63,18 +63,13 @@ double RobustObjective::floor(const VecX& gene) const {
   return nominal_.problem().objective.w_t * nominal_.trajectory(gene).duration();
 }
 
-namespace {
-
-// The robust score and feasibility of a gene from all K per-world evaluations.
-Evaluation combine(const RobustnessSettings& st, int K, const std::vector<double>& f, int feasible) {
+Evaluation combineWorlds(const RobustnessSettings& st, int K, const std::vector<double>& f, int feasible) {
   Evaluation e;
   e.f = aggregate(st, f);
   e.feasible = feasible >= feasibleNeeded(st, K);
   e.rollouts = static_cast<int>(f.size());
   return e;
 }
-
-}  // namespace
 
 unsigned long long ensembleSeed(const Problem& p, unsigned long long search_seed) {
   return p.robustness.seed != 0 ? p.robustness.seed : search_seed;
@@ -114,7 +109,7 @@ void evaluateBatch(const RobustnessSettings& st, int K, const std::function<doub
     for (int k = 1; k < K; ++k)
       for (int i = 0; i < n; ++i) tasks.push_back({i, k});
     runTasks();
-    for (int i = 0; i < n; ++i) out[i] = combine(st, K, f[i], feasible[i]);
+    for (int i = 0; i < n; ++i) out[i] = combineWorlds(st, K, f[i], feasible[i]);
     return;
   }
 
@@ -129,7 +124,7 @@ void evaluateBatch(const RobustnessSettings& st, int K, const std::function<doub
   runTasks();
   std::vector<double> done;  // completed scores
   for (int r = 0; r < m; ++r) {
-    out[order[r]] = combine(st, K, f[order[r]], feasible[order[r]]);
+    out[order[r]] = combineWorlds(st, K, f[order[r]], feasible[order[r]]);
     done.push_back(out[order[r]].f);
   }
   // The others meet the worlds that scored worst on those first: their bounds then rise fastest.
@@ -144,14 +139,13 @@ void evaluateBatch(const RobustnessSettings& st, int K, const std::function<doub
     return done[m - 1];
   };
   std::vector<int> alive(order.begin() + m, order.end());
-  std::vector<double> lb(n, 0.0);
   while (!alive.empty()) {
     const double T = bar();
     std::vector<int> next;
     for (int i : alive) {
-      lb[i] = aggregateLowerBound(st, f[i], K, floor(i));
-      if (lb[i] > T) {  // it cannot rank among the best m any more
-        out[i] = Evaluation{lb[i], false, static_cast<int>(f[i].size())};
+      const double lb = aggregateLowerBound(st, f[i], K, floor(i));
+      if (lb > T) {  // it cannot rank among the best m any more
+        out[i] = Evaluation{lb, false, static_cast<int>(f[i].size())};
         continue;
       }
       next.push_back(i);
@@ -166,7 +160,7 @@ void evaluateBatch(const RobustnessSettings& st, int K, const std::function<doub
         next.push_back(i);
         continue;
       }
-      out[i] = combine(st, K, f[i], feasible[i]);
+      out[i] = combineWorlds(st, K, f[i], feasible[i]);
       done.push_back(out[i].f);
     }
     alive.swap(next);

@@ -155,8 +155,6 @@ json ensembleJson(const RobustObjective& robust, const RacingOptions& racing, co
                       {"anchor", robust.scenario(k).anchor == AnchorMode::Drag ? "drag" : "reset"},
                       {"carry_start_anchors", robust.scenario(k).carry_start_anchors}, {"values", values}});
   }
-  int feasible = 0;
-  for (const RolloutTerms& t : r.world_terms) feasible += t.feasible ? 1 : 0;
   return {{"worlds", robust.size()},
           {"aggregate", toString(st.aggregate)},
           {"cvar_fraction", st.cvar_fraction},
@@ -165,7 +163,7 @@ json ensembleJson(const RobustObjective& robust, const RacingOptions& racing, co
           {"racing_keep", racing.keep},
           {"objective", r.robust.f},
           {"feasible", r.robust.feasible},
-          {"feasible_worlds", feasible},
+          {"feasible_worlds", r.feasibleWorlds()},
           {"per_world", worlds}};
 }
 
@@ -197,6 +195,16 @@ void WorldRollouts::operator()(const std::vector<VecX>& tasks, std::vector<Evalu
 }
 
 RolloutTerms WorldRollouts::evaluate(const VecX& gene, int world) { return obj_.world(world).evaluate(gene, *data_[0][world]); }
+
+void WorldRollouts::forEachWorld(const std::function<void(int world, SimData& d)>& fn) {
+  pool_.parallelFor(obj_.size(), [&](int k, int worker) { fn(k, *data_[worker][k]); });
+}
+
+int PlanResult::feasibleWorlds() const {
+  int n = 0;
+  for (const RolloutTerms& t : world_terms) n += t.feasible ? 1 : 0;
+  return n;
+}
 
 RacingOptions racingOptionsOf(const RobustnessSettings& st, const std::string& algorithm) {
   RacingOptions r;
@@ -278,19 +286,21 @@ PlanResult plan(const MotionObjective& obj, const PlanOptions& options) {
   result.search = minimize(obj.dim(), batch, so);
   result.best_gene = result.search.best_x;
   // The nominal world with the problem's own limits (the ensemble's world 0 may have a goal margin).
-  const auto nominalTerms = [&](const VecX& gene) {
-    auto d = obj.makeRolloutData();
-    return obj.evaluate(gene, *d);
-  };
-  result.best = nominalTerms(result.best_gene);
+  result.best = obj.evaluate(result.best_gene, *obj.makeRolloutData());
   result.stage1_best = result.best;
-  // The best gene's score over every world, without racing.
-  const auto robustOf = [&](const VecX& gene) {
-    std::vector<Evaluation> e;
-    evaluateBatch(robust, {gene}, run, RacingOptions{false, 1.0}, e);
-    return e[0];
+  // A gene in every world (on this thread, with worker 0's data), and its robust score from them.
+  const auto inEveryWorld = [&](const VecX& gene, std::vector<RolloutTerms>& terms) {
+    terms.clear();
+    std::vector<double> f;
+    int feasible = 0;
+    for (int k = 0; k < robust.size(); ++k) {
+      terms.push_back(rollouts.evaluate(gene, k));
+      f.push_back(terms.back().objective);
+      feasible += terms.back().feasible ? 1 : 0;
+    }
+    return combineWorlds(robust.settings(), robust.size(), f, feasible);
   };
-  result.robust = robustOf(result.best_gene);
+  result.robust = inEveryWorld(result.best_gene, result.world_terms);
 
   if (options.refine) {
     std::vector<VecX> seeds;
@@ -302,16 +312,17 @@ PlanResult plan(const MotionObjective& obj, const PlanOptions& options) {
     ro.progress = options.progress;
     result.stage2 = refine(obj, seeds, ro);
     // Stage 2 refines the nominal objective; with an ensemble its gene must also score better there.
-    const Evaluation refined = robust.size() > 1 ? robustOf(result.stage2->best_gene) : Evaluation{};
+    std::vector<RolloutTerms> refined_terms;
+    const Evaluation refined = inEveryWorld(result.stage2->best_gene, refined_terms);
     if (result.stage2->best_terms.objective < result.best.objective &&
         (robust.size() == 1 || refined.f < result.robust.f)) {
       result.best_gene = result.stage2->best_gene;
       result.best = result.stage2->best_terms;
-      if (robust.size() > 1) result.robust = refined;
+      result.robust = refined;
+      result.world_terms = refined_terms;
     }
   }
   if (robust.size() == 1) result.robust = Evaluation{result.best.objective, result.best.feasible, 1};
-  for (int k = 0; k < robust.size(); ++k) result.world_terms.push_back(rollouts.evaluate(result.best_gene, k));
 
   if (!options.out_dir.empty()) {
     json j = runJson(obj, result.best_gene, result.best);

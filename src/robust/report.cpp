@@ -7,7 +7,7 @@
 #include <sstream>
 
 #include "simplan/error.hpp"
-#include "simplan/thread_pool.hpp"
+#include "simplan/planner.hpp"
 
 namespace simplan {
 
@@ -45,21 +45,13 @@ RobustnessCheck checkRobustness(const MotionObjective& nominal, const VecX& gene
   const RobustObjective worlds(nominal, drawScenarios(st, nominal.problem().sim.anchor, o.scenarios, c.seed, false), true);
   std::vector<RolloutTerms> terms(worlds.size());
   std::vector<EngineReplay> judged(worlds.size());
-  {
-    ThreadPool pool(o.threads);
-    const auto data = perWorker(pool, [&] {
-      std::vector<std::unique_ptr<SimData>> v;
-      for (int k = 0; k < worlds.size(); ++k) v.push_back(worlds.world(k).makeRolloutData());
-      return v;
-    });
-    // Every world runs the whole motion and the longest settle the objective allows.
-    const Problem& p = nominal.problem();
-    const long steps = std::lround((nominal.trajectory(gene).duration() + p.space.settle_max_time) / p.sim.dt);
-    pool.parallelFor(worlds.size(), [&](int k, int w) {
-      terms[k] = worlds.world(k).evaluate(gene, *data[w][k]);
-      judged[k] = judgeGene(worlds.world(k), gene, steps, *data[w][k]);
-    });
-  }
+  // Every world runs the whole motion and the longest settle the objective allows.
+  const Problem& p = nominal.problem();
+  const long steps = std::lround((nominal.trajectory(gene).duration() + p.space.settle_max_time) / p.sim.dt);
+  WorldRollouts(worlds, o.threads).forEachWorld([&](int k, SimData& d) {
+    terms[k] = worlds.world(k).evaluate(gene, d);
+    judged[k] = judgeGene(worlds.world(k), gene, steps, d);
+  });
   c.nominal = outcome(worlds.scenario(0), terms[0], judged[0]);
   for (int k = 1; k < worlds.size(); ++k) {
     c.worlds.push_back(outcome(worlds.scenario(k), terms[k], judged[k]));
