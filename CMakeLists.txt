@@ -59,6 +59,7 @@ find_package(SUNDIALS 6.4 REQUIRED CONFIG COMPONENTS cvode nvecserial sunmatrixd
 
 add_library(simplan_core STATIC
   src/config/yaml_reader.cpp
+  src/config/csv_reader.cpp
   src/model/model.cpp
   src/model/robot_loader.cpp
   src/model/overlay.cpp

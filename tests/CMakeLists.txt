@@ -21,6 +21,7 @@ add_executable(simplan_tests
   refine_test.cpp
   export_test.cpp
   robustness_test.cpp
+  files_test.cpp
 )
 # Model identification (issue 6).
 target_sources(simplan_tests PRIVATE identify_test.cpp)

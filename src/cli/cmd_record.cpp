@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "cli/commands.hpp"
+#include "config/csv_reader.hpp"
 #include "simplan/error.hpp"
 #include "simplan/identify.hpp"
 #include "simplan/problem.hpp"
@@ -22,16 +23,8 @@ namespace {
 
 // The qd_<joint> columns of a trajectory CSV, with their times.
 void readTargets(const std::string& path, const Model& m, std::vector<double>& time, std::vector<VecX>& targets) {
-  std::ifstream in(path);
-  if (!in) throw Error(path, 0, "", "cannot open file");
-  std::string line;
-  if (!std::getline(in, line)) throw Error(path, 1, "", "empty file");
-  std::vector<std::string> cols;
-  {
-    std::stringstream ss(line);
-    std::string c;
-    while (std::getline(ss, c, ',')) cols.push_back(c);
-  }
+  const config::CsvText csv = config::readCsvText(path);
+  const auto& cols = csv.columns;
   std::vector<int> joint(cols.size(), -1);
   std::vector<char> seen(m.nj(), 0);
   for (size_t i = 0; i < cols.size(); ++i)
@@ -40,27 +33,14 @@ void readTargets(const std::string& path, const Model& m, std::vector<double>& t
       if (joint[i] < 0) throw Error(path, 1, cols[i], "no moving joint of that name in " + m.name);
       seen[joint[i]] = 1;
     }
-  if (cols.empty() || cols[0] != "time") throw Error(path, 1, "time", "first column must be 'time'");
+  if (cols[0] != "time") throw Error(path, 1, "time", "first column must be 'time'");
   for (int j = 0; j < m.nj(); ++j)
     if (!seen[j]) throw Error(path, 1, "qd_" + m.joints[j].name, "missing column");
-  int row = 1;
-  while (std::getline(in, line)) {
-    ++row;
-    if (line.empty()) continue;
-    std::stringstream ss(line);
-    std::string cell;
+  for (const auto& row : csv.rows) {
     VecX t(m.nj());
-    double tm = 0;
-    for (size_t i = 0; std::getline(ss, cell, ','); ++i) {
-      if (i >= cols.size()) throw Error(path, row, "", "more cells than columns");
-      if (i != 0 && joint[i] < 0) continue;
-      char* end = nullptr;
-      const double v = std::strtod(cell.c_str(), &end);
-      if (end == cell.c_str() || !std::isfinite(v)) throw Error(path, row, cols[i], "not a finite number: '" + cell + "'");
-      if (i == 0) tm = v;
-      else t[joint[i]] = v;
-    }
-    time.push_back(tm);
+    for (size_t i = 1; i < cols.size(); ++i)
+      if (joint[i] >= 0) t[joint[i]] = csv.number(row, i);
+    time.push_back(csv.number(row, 0));
     targets.push_back(t);
   }
   if (time.empty()) throw Error(path, 0, "", "no rows");

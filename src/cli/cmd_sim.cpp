@@ -5,9 +5,9 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-#include <sstream>
 
 #include "cli/commands.hpp"
+#include "config/csv_reader.hpp"
 #include "simplan/error.hpp"
 #include "simplan/recording.hpp"
 #include "simplan/simulator.hpp"
@@ -23,19 +23,11 @@ struct TargetTrajectory {
   std::vector<VecX> targets;
 
   static TargetTrajectory read(const std::string& path, const Model& m, const VecX& initial) {
-    std::ifstream in(path);
-    if (!in) throw Error(path, 0, "", "cannot open file");
-    std::string line;
-    if (!std::getline(in, line)) throw Error(path, 1, "", "empty file");
-    std::vector<std::string> cols;
-    {
-      std::stringstream ss(line);
-      std::string c;
-      while (std::getline(ss, c, ',')) cols.push_back(c);
-    }
+    const config::CsvText csv = config::readCsvText(path);
+    const auto& cols = csv.columns;
     bool recording = false;
     for (const auto& c : cols) recording = recording || c.rfind("qd_", 0) == 0;
-    if (cols.empty() || cols[0] != "time") throw Error(path, 1, cols.empty() ? "" : cols[0], "first column must be 'time'");
+    if (cols[0] != "time") throw Error(path, 1, cols[0], "first column must be 'time'");
     std::vector<int> joint_of(cols.size(), -1);
     for (size_t i = 1; i < cols.size(); ++i) {
       const std::string name = recording ? (cols[i].rfind("qd_", 0) == 0 ? cols[i].substr(3) : "") : cols[i];
@@ -44,26 +36,12 @@ struct TargetTrajectory {
       if (joint_of[i] < 0) throw Error(path, 1, cols[i], "no moving joint of that name in " + m.name);
     }
     TargetTrajectory t;
-    int row = 1;
-    while (std::getline(in, line)) {
-      ++row;
-      if (line.empty()) continue;
-      std::stringstream ss(line);
-      std::string cell;
+    for (const auto& row : csv.rows) {
       VecX target = initial;
-      double time = 0;
-      size_t i = 0;
-      for (; std::getline(ss, cell, ','); ++i) {
-        if (i >= cols.size()) throw Error(path, row, "", "more cells than columns");
-        char* end = nullptr;
-        const double v = std::strtod(cell.c_str(), &end);
-        if (end == cell.c_str() || !std::isfinite(v))
-          throw Error(path, row, cols[i], "not a finite number: '" + cell + "'");
-        if (i == 0) time = v;
-        else if (joint_of[i] >= 0) target[joint_of[i]] = v;
-      }
-      if (i != cols.size()) throw Error(path, row, "", "fewer cells than columns");
-      if (!t.time.empty() && time <= t.time.back()) throw Error(path, row, "time", "times must increase");
+      const double time = csv.number(row, 0);
+      for (size_t i = 1; i < cols.size(); ++i)
+        if (joint_of[i] >= 0) target[joint_of[i]] = csv.number(row, i);
+      if (!t.time.empty() && time <= t.time.back()) throw Error(path, row.line, "time", "times must increase");
       t.time.push_back(time);
       t.targets.push_back(target);
     }

@@ -7,6 +7,7 @@
 #include <limits>
 #include <sstream>
 
+#include "config/csv_reader.hpp"
 #include "config/environment.hpp"
 #include "config/yaml_reader.hpp"
 #include "simplan/error.hpp"
@@ -54,17 +55,6 @@ Environment readEnvironment(const YamlReader& r, const YAML::Node& n) {
   Environment env;
   config::readEnvironment(r, n, env);
   return env;
-}
-
-std::vector<std::string> splitCsv(const std::string& line) {
-  std::vector<std::string> out;
-  std::string cur;
-  for (char c : line) {
-    if (c == ',') out.push_back(cur), cur.clear();
-    else if (c != '\r') cur += c;
-  }
-  out.push_back(cur);
-  return out;
 }
 
 }  // namespace
@@ -215,11 +205,8 @@ ExperimentLog readLog(const std::string& path, const Model& m) {
   }
 
   // CSV.
-  std::ifstream in(log.csv_path);
-  if (!in) throw Error(log.csv_path, 0, "", "cannot open file");
-  std::string line;
-  if (!std::getline(in, line)) throw Error(log.csv_path, 1, "", "empty file");
-  const std::vector<std::string> cols = splitCsv(line);
+  const config::CsvText csv = config::readCsvText(log.csv_path);
+  const std::vector<std::string>& cols = csv.columns;
   const std::vector<std::string> channel_names = Channels::names(m);
   // Column i is time (-1), qd of joint j (j), or channel c (nj + c).
   std::vector<int> target(cols.size(), -2);
@@ -230,14 +217,12 @@ ExperimentLog readLog(const std::string& path, const Model& m) {
     const std::string& c = cols[i];
     if (c == "time") {
       target[i] = -1;
-      if (time_seen) throw Error(log.csv_path, 1, c, "column given twice");
       time_seen = true;
       continue;
     }
     if (c.rfind("qd_", 0) == 0) {
       const int j = m.jointIndex(c.substr(3));
       if (j < 0) throw Error(log.csv_path, 1, c, "no moving joint '" + c.substr(3) + "' in " + m.name);
-      if (qd_seen[j]) throw Error(log.csv_path, 1, c, "column given twice");
       qd_seen[j] = 1;
       target[i] = j;
       continue;
@@ -246,7 +231,6 @@ ExperimentLog readLog(const std::string& path, const Model& m) {
     for (int k = 0; k < nc; ++k)
       if (channel_names[k] == c) ch = k;
     if (ch < 0) throw Error(log.csv_path, 1, c, "unknown column (docs/formats.md, \"Experiment log\")");
-    if (log.present[ch]) throw Error(log.csv_path, 1, c, "column given twice");
     if (!group_on[groupOfChannel(m, ch)])
       throw Error(log.csv_path, 1, c, std::string("the sidecar does not list signal ") + kGroups[groupOfChannel(m, ch)] +
                                           " (" + log.sidecar_path + ": signals)");
@@ -271,28 +255,15 @@ ExperimentLog readLog(const std::string& path, const Model& m) {
 
   std::vector<double> time;
   std::vector<double> qd, meas;
-  int lineno = 1;
-  while (std::getline(in, line)) {
-    ++lineno;
-    if (line.empty() || line == "\r") continue;
-    const std::vector<std::string> cells = splitCsv(line);
-    if (cells.size() != cols.size())
-      throw Error(log.csv_path, lineno, "", "row has " + std::to_string(cells.size()) + " cells, the header " +
-                                                std::to_string(cols.size()));
+  for (const auto& row : csv.rows) {
+    const int lineno = row.line;
     const size_t q0 = qd.size(), c0 = meas.size();
     qd.resize(q0 + m.nj(), 0.0);
     meas.resize(c0 + nc, kNaN);
     double t = 0;
-    for (size_t i = 0; i < cells.size(); ++i) {
-      const std::string& cell = cells[i];
-      double v = kNaN;
-      const bool empty = cell.find_first_not_of(" \t") == std::string::npos;
-      if (!empty) {
-        char* end = nullptr;
-        v = std::strtod(cell.c_str(), &end);
-        if (end == cell.c_str() || *end != '\0' || std::isinf(v))
-          throw Error(log.csv_path, lineno, cols[i], "not a number: '" + cell + "' (data row " + std::to_string(lineno - 1) + ")");
-      }
+    for (size_t i = 0; i < row.cells.size(); ++i) {
+      const bool empty = row.cells[i].empty();
+      const double v = empty ? kNaN : csv.number(row, i, config::CsvText::NonFinite::AllowNan);
       if (std::isnan(v)) {
         const bool input = target[i] < m.nj();
         if (input || !mask)

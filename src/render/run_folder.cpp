@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "config/csv_reader.hpp"
 #include "simplan/error.hpp"
 
 namespace simplan {
@@ -27,54 +28,14 @@ std::vector<double> CsvTable::values(const std::string& name) const {
   return v;
 }
 
-namespace {
-
-std::vector<std::string> splitCells(const std::string& line) {
-  std::vector<std::string> cells;
-  size_t start = 0;
-  for (;;) {
-    const size_t comma = line.find(',', start);
-    cells.push_back(line.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
-    if (comma == std::string::npos) break;
-    start = comma + 1;
-  }
-  return cells;
-}
-
-void stripCarriageReturn(std::string& line) {
-  if (!line.empty() && line.back() == '\r') line.pop_back();
-}
-
-}  // namespace
-
 CsvTable readCsvTable(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw Error(path, 0, "", "cannot open file");
+  const config::CsvText text = config::readCsvText(path);
   CsvTable t;
   t.path = path;
-  std::string line;
-  if (!std::getline(in, line)) throw Error(path, 1, "", "empty file");
-  stripCarriageReturn(line);
-  t.columns = splitCells(line);
-  for (const auto& c : t.columns)
-    if (c.empty()) throw Error(path, 1, "", "empty column name in the header");
-  int row = 1;
-  while (std::getline(in, line)) {
-    ++row;
-    stripCarriageReturn(line);
-    if (line.empty()) continue;
-    const std::vector<std::string> cells = splitCells(line);
-    if (cells.size() != t.columns.size())
-      throw Error(path, row, "",
-                  std::to_string(cells.size()) + " cells where the header has " + std::to_string(t.columns.size()));
-    for (size_t i = 0; i < cells.size(); ++i) {
-      const char* s = cells[i].c_str();
-      char* end = nullptr;
-      const double v = std::strtod(s, &end);
-      if (end == s || *end != '\0') throw Error(path, row, t.columns[i], "not a number: '" + cells[i] + "'");
-      t.data.push_back(v);
-    }
-  }
+  t.columns = text.columns;
+  t.data.reserve(text.rows.size() * text.columns.size());
+  for (const auto& r : text.rows)
+    for (size_t i = 0; i < r.cells.size(); ++i) t.data.push_back(text.number(r, i, config::CsvText::NonFinite::Allow));
   return t;
 }
 

@@ -1,0 +1,231 @@
+// Files from other tools: Windows line endings (CRLF), a UTF-8 byte-order mark, spaces around cells
+// and trailing empty lines read exactly as the plain file does, for every bundled file of every kind
+// simplan reads; an invisible character that remains is named in the error.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <fstream>
+#include <functional>
+#include <sstream>
+
+#include "config/csv_reader.hpp"
+#include "simplan/error.hpp"
+#include "simplan/identify.hpp"
+#include "simplan/objective.hpp"
+#include "simplan/problem.hpp"
+#include "simplan/robot_loader.hpp"
+#include "simplan/robustness.hpp"
+#include "simplan/run_folder.hpp"
+#include "test_util.hpp"
+
+namespace simplan {
+namespace {
+
+namespace fs = std::filesystem;
+const fs::path kSource = SIMPLAN_SOURCE_DIR;
+
+std::string readText(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+void writeText(const fs::path& p, const std::string& text) {
+  std::ofstream out(p, std::ios::binary);
+  out << text;
+}
+
+// The file as Windows tools write it: a byte-order mark, CRLF line ends, and empty lines at the end.
+std::string windowsVariant(const std::string& text) {
+  std::string out = "\xEF\xBB\xBF";
+  for (char c : text) {
+    if (c == '\n') out += '\r';
+    out += c;
+  }
+  return out + "\r\n\r\n";
+}
+
+// A folder in which `dir`'s entries appear under their own names (symlinks), except `files`, which
+// are their Windows variants; relative paths inside them resolve as they do from `dir`.
+fs::path windowsCopyOf(const fs::path& dir, const std::vector<std::string>& files, const std::string& name) {
+  const fs::path out = test::freshTempDir("Files", name);
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const std::string f = e.path().filename().string();
+    if (std::find(files.begin(), files.end(), f) != files.end())
+      writeText(out / f, windowsVariant(readText(e.path())));
+    else
+      fs::create_symlink(fs::absolute(e.path()), out / f);
+  }
+  return out;
+}
+
+std::string errorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// Everything a loaded robot's behaviour depends on, exactly.
+std::string fingerprint(const Model& m) {
+  std::ostringstream s;
+  s.precision(17);
+  s << m.name << ' ' << m.nq << ' ' << m.nv << ' ' << m.floating_base << ' ' << m.left_foot << ' ' << m.right_foot << '\n';
+  for (const Body& b : m.bodies)
+    s << b.name << ' ' << b.parent << ' ' << b.mass << ' ' << b.com.transpose() << ' ' << b.inertia.reshaped().transpose()
+      << ' ' << b.tree.p.transpose() << ' ' << b.vertex_begin << ' ' << b.vertex_end << '\n';
+  for (const Joint& j : m.joints)
+    s << j.name << ' ' << j.lower << ' ' << j.upper << ' ' << j.velocity_limit << ' ' << j.effort_limit << ' ' << j.armature
+      << ' ' << j.damping << ' ' << j.kp << ' ' << j.kd << ' ' << j.mirror << ' ' << j.mirror_sign << '\n';
+  for (const Vec3& v : m.vertices) s << v.transpose() << ';';
+  for (int g : m.vertex_group) s << g;
+  for (const auto& g : m.contact_groups)
+    s << g.name << ' ' << g.params.kp << ' ' << g.params.kd << ' ' << g.params.kp_h << ' ' << g.params.kd_h << ' '
+      << g.params.mu << '\n';
+  for (int f : m.env_collision_frames) s << f << ',';
+  for (const auto& [name, q] : m.postures) s << name << ' ' << q.transpose() << '\n';
+  return s.str();
+}
+
+TEST(CsvReader, WindowsAndSpreadsheetQuirksReadAsThePlainFile) {
+  const fs::path dir = test::freshTempDir("Files", "csv_quirks");
+  writeText(dir / "plain.csv", "time,a,b\n0,1,2\n0.1,3,-4.5e-3\n");
+  writeText(dir / "quirks.csv", "\xEF\xBB\xBF time , a,b\r\n0, 1 ,2\r\n\r\n0.1,\t3,-4.5e-3 \r\n\r\n  \r\n");
+  const auto plain = config::readCsvText((dir / "plain.csv").string());
+  const auto quirks = config::readCsvText((dir / "quirks.csv").string());
+  ASSERT_EQ(quirks.columns, plain.columns);
+  ASSERT_EQ(quirks.rows.size(), plain.rows.size());
+  for (size_t r = 0; r < plain.rows.size(); ++r)
+    for (size_t i = 0; i < plain.columns.size(); ++i)
+      EXPECT_EQ(quirks.number(quirks.rows[r], i), plain.number(plain.rows[r], i));
+  // Line numbers stay the file's, empty lines counted, for messages.
+  EXPECT_EQ(quirks.rows[1].line, 4);
+}
+
+TEST(CsvReader, NamesAnInvisibleCharacterThatRemains) {
+  const fs::path dir = test::freshTempDir("Files", "csv_invisible");
+  writeText(dir / "zwsp.csv", "time,l_knee\xE2\x80\x8Bp\n0,1\n");
+  const std::string e1 = errorOf([&] { config::readCsvText((dir / "zwsp.csv").string()); });
+  EXPECT_NE(e1.find("zwsp.csv:1"), std::string::npos) << e1;
+  EXPECT_NE(e1.find("U+200B (zero-width space) at byte 7"), std::string::npos) << e1;
+
+  writeText(dir / "nbsp.csv", "time,a\n0,1\n0.1,2\xC2\xA0\n");
+  const auto t = config::readCsvText((dir / "nbsp.csv").string());
+  const std::string e2 = errorOf([&] { t.number(t.rows[1], 1); });
+  EXPECT_NE(e2.find("nbsp.csv:3: 'a': not a number"), std::string::npos) << e2;
+  EXPECT_NE(e2.find("U+00A0 (no-break space)"), std::string::npos) << e2;
+
+  writeText(dir / "short.csv", "time,a,b\n0,1,2\n0.1,2\n");
+  const std::string e3 = errorOf([&] { config::readCsvText((dir / "short.csv").string()); });
+  EXPECT_NE(e3.find("short.csv:3: 2 cells where the header has 3"), std::string::npos) << e3;
+
+  writeText(dir / "twice.csv", "time,a,a\n0,1,2\n");
+  EXPECT_NE(errorOf([&] { config::readCsvText((dir / "twice.csv").string()); }).find("'a': column given twice"),
+            std::string::npos);
+}
+
+// The reported case: a target CSV saved by Excel or Python's csv module (CRLF) was refused with
+// "'l_knee_p': no moving joint of that name". `simplan record` with both files must write the same log.
+TEST(BundledFiles, TargetCsvWithWindowsLineEndsRecordsTheSameLog) {
+  const fs::path id = kSource / "problems" / "identify";
+  const fs::path win = windowsCopyOf(id, {"sit_down_targets.csv"}, "targets_crlf");
+  const fs::path out = test::freshTempDir("Files", "targets_logs");
+  auto record = [&](const fs::path& targets, const std::string& name) {
+    const auto r = test::run(std::string(SIMPLAN_BINARY) + " record " + (kSource / "problems" / "sit_down.yaml").string() +
+                             " --targets " + targets.string() + " --true-params " + (id / "true_params.yaml").string() +
+                             " --duration 0.05 --out " + (out / name).string() + " 2>&1");
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    return readText(out / name);
+  };
+  const std::string plain = record(id / "sit_down_targets.csv", "plain.csv");
+  ASSERT_FALSE(plain.empty());
+  EXPECT_EQ(record(win / "sit_down_targets.csv", "windows.csv"), plain);
+  // And the trajectory reader of `simplan render` and `replay`.
+  const CsvTable a = readCsvTable((id / "sit_down_targets.csv").string());
+  const CsvTable b = readCsvTable((win / "sit_down_targets.csv").string());
+  EXPECT_EQ(b.columns, a.columns);
+  EXPECT_EQ(b.data, a.data);
+}
+
+TEST(BundledFiles, RobotsWithWindowsLineEndsLoadIdentically) {
+  for (const std::string& robot : test::bundledRobots()) {
+    SCOPED_TRACE(robot);
+    const fs::path overlay = kSource / "problems" / "robots" / robot / (robot + ".yaml");
+    const fs::path win = windowsCopyOf(overlay.parent_path(), {robot + ".yaml", robot + ".urdf"}, "robot_" + robot);
+    ASSERT_TRUE(fs::exists(win / (robot + ".urdf"))) << "the overlay's URDF is expected beside it";
+    EXPECT_EQ(fingerprint(loadRobot((win / (robot + ".yaml")).string())), fingerprint(loadRobot(overlay.string())));
+  }
+}
+
+TEST(BundledFiles, ProblemsWithWindowsLineEndsReadIdentically) {
+  const fs::path dir = kSource / "problems";
+  std::vector<std::string> problems;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.path().extension() == ".yaml") problems.push_back(e.path().filename().string());
+  ASSERT_GE(problems.size(), 3u);
+  const fs::path win = windowsCopyOf(dir, problems, "problems");
+  for (const std::string& p : problems) {
+    SCOPED_TRACE(p);
+    const Model model = loadRobot(robotPathOf((dir / p).string()));
+    const Problem a = readProblem((dir / p).string(), model), b = readProblem((win / p).string(), model);
+    EXPECT_EQ(b.search.algorithm, a.search.algorithm);
+    EXPECT_EQ(b.search.population, a.search.population);
+    EXPECT_EQ(b.search.budget_seconds, a.search.budget_seconds);
+    EXPECT_EQ(b.robustness.scenarios, a.robustness.scenarios);
+    EXPECT_EQ(b.robustness.goal_margin, a.robustness.goal_margin);
+    // Every drawn world the same.
+    const auto wa = drawScenarios(a.robustness, a.sim.anchor, a.robustness.scenarios, 7);
+    const auto wb = drawScenarios(b.robustness, b.sim.anchor, b.robustness.scenarios, 7);
+    ASSERT_EQ(wb.size(), wa.size());
+    for (size_t k = 0; k < wa.size(); ++k) EXPECT_EQ(wb[k].values, wa[k].values);
+    // And the motion: start, goal, search space, objective, environment and simulation settings.
+    const MotionObjective oa(model, a), ob(model, b);
+    ASSERT_EQ(ob.dim(), oa.dim());
+    auto da = oa.makeRolloutData(), db = ob.makeRolloutData();
+    const double fa = oa.evaluate(oa.straightGene(2.0), *da).objective, fb = ob.evaluate(ob.straightGene(2.0), *db).objective;
+    EXPECT_EQ(fb, fa);
+  }
+}
+
+TEST(BundledFiles, IdentificationFilesAndLogsWithWindowsLineEndsReadIdentically) {
+  const fs::path id = kSource / "problems" / "identify";
+  const fs::path win = windowsCopyOf(id, {"ident.yaml", "true_params.yaml", "noise.yaml"}, "identify");
+  const Model model = loadRobot("humanoid32");
+  const IdentifyConfig a = readIdentifyConfig((id / "ident.yaml").string(), model);
+  const IdentifyConfig b = readIdentifyConfig((win / "ident.yaml").string(), model);
+  ASSERT_EQ(b.params.size(), a.params.size());
+  for (size_t i = 0; i < a.params.params.size(); ++i) {
+    EXPECT_EQ(b.params.params[i].name, a.params.params[i].name);
+    EXPECT_EQ(b.params.params[i].lower, a.params.params[i].lower);
+    EXPECT_EQ(b.params.params[i].upper, a.params.params[i].upper);
+  }
+  VecX xa, xb;
+  readTrueParameters((id / "true_params.yaml").string(), model, xa);
+  readTrueParameters((win / "true_params.yaml").string(), model, xb);
+  EXPECT_EQ(xb, xa);
+  const NoiseModel na = readNoise((id / "noise.yaml").string()), nb = readNoise((win / "noise.yaml").string());
+  EXPECT_EQ(nb.q, na.q);
+  EXPECT_EQ(nb.imu_gyro, na.imu_gyro);
+  EXPECT_EQ(nb.force_relative, na.force_relative);
+
+  // An experiment log (CSV and its YAML sidecar), recorded with noise so that every signal is there.
+  const fs::path logs = test::freshTempDir("Files", "logs");
+  const auto r = test::run(std::string(SIMPLAN_BINARY) + " record " + (kSource / "problems" / "sit_down.yaml").string() +
+                           " --targets " + (id / "sit_down_targets.csv").string() + " --true-params " +
+                           (id / "true_params.yaml").string() + " --noise " + (id / "noise.yaml").string() +
+                           " --duration 0.05 --out " + (logs / "log.csv").string() + " 2>&1");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const fs::path wlogs = windowsCopyOf(logs, {"log.csv", "log.yaml"}, "logs_crlf");
+  const ExperimentLog la = readLog((logs / "log.csv").string(), model), lb = readLog((wlogs / "log.csv").string(), model);
+  EXPECT_EQ(lb.time, la.time);
+  EXPECT_EQ(lb.qd, la.qd);
+  EXPECT_EQ(lb.measured.array().isNaN().count(), la.measured.array().isNaN().count());
+  EXPECT_TRUE((lb.measured.array() == la.measured.array() || la.measured.array().isNaN()).all());
+  EXPECT_EQ(lb.sample_period, la.sample_period);
+}
+
+}  // namespace
+}  // namespace simplan
