@@ -68,7 +68,7 @@ double median(std::vector<double> v) {
 
 json recordToJson(const GenerationRecord& r) {
   return {r.generation, r.rollouts, r.best, r.generation_best, r.generation_median, r.generation_feasible, r.seconds,
-          r.rollouts_per_second, r.genes, r.generation_rollouts};
+          r.rollouts_per_second, r.genes, r.generation_rollouts, r.generation_diverged[0], r.generation_diverged[1]};
 }
 
 GenerationRecord recordFromJson(const json& j) {
@@ -82,6 +82,7 @@ GenerationRecord recordFromJson(const json& j) {
   r.seconds = j.at(6).get<double>();
   r.rollouts_per_second = j.at(7).get<double>();
   if (j.size() > 9) r.genes = j.at(8).get<int>(), r.generation_rollouts = j.at(9).get<long>();
+  if (j.size() > 11) r.generation_diverged = {j.at(10).get<int>(), j.at(11).get<int>()};
   return r;
 }
 
@@ -139,6 +140,10 @@ struct Driver {
       ++s.evaluations;
       ++rec.genes;
       rec.generation_rollouts += cost;
+      for (size_t k = 0; k < s.diverged.size(); ++k) {
+        s.diverged[k] += out[i].diverged[k];
+        rec.generation_diverged[k] += out[i].diverged[k];
+      }
       if (out[i].feasible) {
         ++rec.generation_feasible;
         if (s.first_feasible_rollouts < 0) {
@@ -193,6 +198,7 @@ struct Driver {
     j["generations"] = s.generations;
     j["rollouts"] = s.rollouts;
     j["evaluations"] = s.evaluations;
+    j["diverged"] = s.diverged;
     j["seconds"] = elapsed();
     j["best"] = solvers::jsonNumber(s.best);
     j["best_x"] = solvers::toJson(s.best_x);
@@ -220,6 +226,7 @@ struct Driver {
     s.generations = j.at("generations").get<int>();
     s.rollouts = j.at("rollouts").get<long>();
     s.evaluations = j.value("evaluations", s.rollouts);
+    if (j.contains("diverged")) s.diverged = j.at("diverged").get<std::array<long, 2>>();
     seconds_before = j.at("seconds").get<double>();
     s.best = solvers::numberFromJson(j.at("best"));
     s.best_x = solvers::vecFromJson(j.at("best_x"));

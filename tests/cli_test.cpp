@@ -168,5 +168,27 @@ TEST(Cli, SimWritesTheDocumentedTrajectoryCsv) {
   fs::remove_all(out);
 }
 
+// A population that cannot fit is refused before anything is allocated, with the estimate and where
+// the number came from; one that fits starts.
+TEST(Cli, APopulationThatCannotFitIsRefusedWithTheEstimate) {
+  const std::string robot = std::string(SIMPLAN_SOURCE_DIR) + "/problems/robots/humanoid32/humanoid32.yaml";
+  const std::string body = "robot: " + robot +
+                           "\nstart: {posture: stand}\ngoal: {posture: kneel, root: {position: [0, 0, 0.6]}}\n"
+                           "search:\n  budget_rollouts: 8\n  population: ";
+  const std::string huge = tempFile("huge.yaml", body + "1000000000\n");
+  const fs::path out = fs::temp_directory_path() / ("simplan_cli_mem_" + std::to_string(::getpid()));
+  const auto r = test::run(kBin + " plan " + huge + " --out " + out.string() + " --no-robustness --quiet");
+  expectOneLineError(r, huge + ":6: 'search.population': a generation of 1000000000 genes");
+  EXPECT_NE(r.output.find("GiB of memory; this machine has"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out / "result.json"));
+  // The same from the command line names the option.
+  const std::string small = tempFile("small.yaml", body + "8\n");
+  expectOneLineError(test::run(kBin + " plan " + small + " --population 1000000000 --out " + out.string() + " --quiet"),
+                     "'--population': a generation of 1000000000 genes");
+  const auto ok = test::run(kBin + " plan " + small + " --out " + out.string() + " --no-robustness --no-pictures --quiet");
+  EXPECT_EQ(ok.exit_code, 0) << ok.output;
+  fs::remove_all(out);
+}
+
 }  // namespace
 }  // namespace simplan

@@ -2,14 +2,22 @@
 // rollout's trajectory CSV; early termination; the gene map and its symmetry filter; problem errors.
 #include <gtest/gtest.h>
 
+#include <array>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <random>
 #include <sstream>
 
+#include <nlohmann/json.hpp>
+
 #include "simplan/error.hpp"
 #include "simplan/objective.hpp"
+#include "simplan/planner.hpp"
+#include "simplan/problem.hpp"
+#include "simplan/search.hpp"
 #include "simplan/robot_loader.hpp"
 
 namespace fs = std::filesystem;
@@ -438,6 +446,119 @@ TEST(Problem, BadFilesNameFileLineAndKey) {
                      "4: 'refine.trust_region_max': must be at most 1");
   expectProblemError("start: {posture: stand}\n" + ok_goal + "refine: {trust_regoin: 0.1}\n",
                      "4: 'refine.trust_regoin': unknown key");
+}
+
+}  // namespace
+}  // namespace simplan
+
+namespace simplan {
+namespace {
+
+// A robot whose simulation goes wrong: contact stiffness far beyond any material (the robot starts
+// on the ground with no settling hold, so that the contact blows up during the motion), or a mass
+// that is not a number. The problem's hard limits are far out of reach, as a user's may be, so that
+// only the divergence checks can stop it. Each rollout must end
+// with its reason, and a search over such rollouts must run on to its budget and count them by reason.
+struct Diverging {
+  Model model;
+  Problem problem;
+};
+Diverging divergingRobot(bool nan_mass) {
+  Diverging r{humanoid(), {}};
+  if (nan_mass) r.model.bodies[1].mass = std::numeric_limits<double>::quiet_NaN();
+  else
+    for (auto& g : r.model.contact_groups) g.params.kp = 1e9;
+  r.model.finalize();
+  r.problem = readProblem(problemFile("diverging.yaml", R"(
+start: {posture: stand, settle_time: 0}
+goal: {posture: kneel, root: {position: [0, 0, 0.6]}}
+search_space: {duration: [1, 2], settle_time: 0.2}
+objective:
+  joint_torque: {soft: 1.0e11, hard: 1.0e12}
+  joint_velocity: {soft: 1.0e11, hard: 1.0e12}
+  foot_force: {soft: 1.0e11, hard: 1.0e12}
+  foot_moment: {soft: 1.0e11, hard: 1.0e12}
+  root_position: {soft: 0.1, hard: 1.0e12}
+  root_rotation: {soft: 0.2, hard: 1.0e12}
+)"),
+                          r.model);
+  return r;
+}
+
+TEST(Objective, ADivergingRolloutEndsWithItsReason) {
+  for (const bool nan_mass : {false, true}) {
+    SCOPED_TRACE(nan_mass ? "NaN mass" : "contact stiffness 1e9");
+    const Diverging r = divergingRobot(nan_mass);
+    const MotionObjective obj(r.model, r.problem);
+    auto d = obj.makeRolloutData();
+    const RolloutTerms t = obj.evaluate(obj.straightGene(1.5), *d);
+    EXPECT_EQ(t.diverged, nan_mass ? Divergence::NonFinite : Divergence::ContactForce) << t.stop_reason;
+    EXPECT_NE(t.stop_reason.find("diverged"), std::string::npos) << t.stop_reason;
+    EXPECT_FALSE(t.feasible);
+    EXPECT_TRUE(std::isfinite(t.objective));
+  }
+  // The nominal robot, same motion: no divergence (the check does not fire on a real landing).
+  const Diverging ok{humanoid(), divergingRobot(false).problem};
+  const MotionObjective obj(ok.model, ok.problem);
+  EXPECT_EQ(obj.evaluate(obj.straightGene(1.5), *obj.makeRolloutData()).diverged, Divergence::None);
+}
+
+TEST(Objective, ASearchOverDivergingRolloutsGoesOnAndCountsThem) {
+  const Diverging r = divergingRobot(false);
+  const MotionObjective obj(r.model, r.problem);
+  auto d = obj.makeRolloutData();
+  SearchOptions so;
+  so.population = 8;
+  so.budget_rollouts = 24;
+  so.stagnation_generations = 0;
+  std::array<long, 2> seen{};  // what the rollouts themselves said
+  const SearchSummary s = minimize(
+      obj.dim(),
+      [&](const std::vector<VecX>& x, std::vector<Evaluation>& out) {
+        out.assign(x.size(), Evaluation{});
+        for (size_t i = 0; i < x.size(); ++i) {
+          const RolloutTerms t = obj.evaluate(x[i], *d);
+          out[i] = Evaluation{t.objective, t.feasible, 1};
+          if (t.diverged != Divergence::None) {
+            ++out[i].diverged[static_cast<int>(t.diverged) - 1];
+            ++seen[static_cast<int>(t.diverged) - 1];
+          }
+        }
+      },
+      so);
+  EXPECT_EQ(s.rollouts, 24);  // ran to its budget
+  EXPECT_EQ(s.stop_reason, "budget (rollouts)");
+  EXPECT_GE(s.generations, 3);
+  EXPECT_GT(seen[1], 0);
+  EXPECT_EQ(s.diverged, seen);
+  std::array<long, 2> per_generation{};
+  for (const auto& g : s.history)
+    for (int k = 0; k < 2; ++k) per_generation[k] += g.generation_diverged[k];
+  EXPECT_EQ(per_generation, seen);
+}
+
+// And a planning run says so in result.json and history.csv.
+TEST(Objective, APlanningRunReportsItsDivergedRolloutsByReason) {
+  const Diverging r = divergingRobot(false);
+  const MotionObjective obj(r.model, r.problem);
+  PlanOptions o;
+  o.search.population = 8;
+  o.search.budget_rollouts = 16;
+  o.search.stagnation_generations = 0;
+  o.threads = 1;
+  o.progress = false;
+  o.out_dir = (fs::temp_directory_path() / ("simplan_objective_" + std::to_string(::getpid())) / "diverging_run").string();
+  fs::remove_all(o.out_dir);
+  const PlanResult res = plan(obj, o);
+  EXPECT_GT(res.search.diverged[1], 0);
+  std::ifstream in(fs::path(o.out_dir) / "result.json");
+  const auto j = nlohmann::json::parse(in);
+  EXPECT_EQ(j.at("diverged_rollouts").at("contact force beyond any physical bound").get<long>(), res.search.diverged[1]);
+  EXPECT_EQ(j.at("diverged_rollouts").at("non-finite state").get<long>(), res.search.diverged[0]);
+  std::ifstream h(fs::path(o.out_dir) / "history.csv");
+  std::string header;
+  std::getline(h, header);
+  EXPECT_NE(header.find("diverged_nonfinite,diverged_contact_force"), std::string::npos) << header;
 }
 
 }  // namespace

@@ -39,6 +39,12 @@ struct GeneMap {
 };
 
 // Every term of one rollout (Eq. 3 and 4), for reports and tests.
+// Why a rollout's simulation stopped being trustworthy. Such a rollout ends there and is scored as
+// stopped (the search goes on); the search counts them by reason (Evaluation::diverged, the run's
+// lines, result.json), so that a diverging model never passes silently.
+enum class Divergence { None, NonFinite, ContactForce };
+const char* divergenceName(Divergence d);  // "non-finite state", "contact force beyond any physical bound"
+
 struct RolloutTerms {
   double objective = 0;    // 1/S + P
   double inv_score = 0;    // 1/S
@@ -54,6 +60,7 @@ struct RolloutTerms {
   bool completed = false;  // ran to the end without crossing a hard limit
   bool feasible = false;   // completed and objective < feasible_below
   std::string stop_reason; // empty when completed
+  Divergence diverged = Divergence::None;
   long steps = 0;
 };
 

@@ -74,6 +74,18 @@ struct PlanResult {
 
 PlanResult plan(const MotionObjective& objective, const PlanOptions& options);
 
+// What a run will hold in memory at its peak, estimated before it starts: a generation's genes with
+// their world tasks and scores, and every worker's rollout data for every world.
+struct MemoryEstimate {
+  long population = 0;  // genes per generation (the algorithm's default when the options leave it 0)
+  int worlds = 1, threads = 1;
+  double genes_bytes = 0, worlds_bytes = 0;
+  double total() const { return genes_bytes + worlds_bytes; }
+};
+MemoryEstimate estimateMemory(const MotionObjective& objective, const PlanOptions& options);
+// The memory the system can still give a process (MemAvailable) [bytes], or 0 when unknown.
+double availableMemoryBytes();
+
 // The search settings of a problem file, as defaults for the command line to override.
 SearchOptions searchOptionsOf(const Problem& problem);
 

@@ -76,6 +76,7 @@ struct SearchSettings {
   std::string algorithm = "paper-ea";
   unsigned long long seed = 1;
   int population = 0;            // 0: the algorithm's default
+  int population_line = 0;       // of search.population in the file, for messages (0: not given)
   long budget_rollouts = 0;      // 0: unlimited
   double budget_seconds = 0;     // 0: unlimited
   int stagnation_generations = 30;  // stop when the best has not improved by `stagnation_tolerance`

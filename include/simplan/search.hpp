@@ -12,6 +12,7 @@
 // A batch of genes is evaluated by the caller's function (the planner runs it on its thread pool);
 // the search itself is sequential and draws every random number from one generator seeded by
 // `seed`, so the result depends on the seed and never on the number of threads.
+#include <array>
 #include <functional>
 #include <string>
 #include <vector>
@@ -24,6 +25,9 @@ struct Evaluation {
   double f = 0;           // to minimize
   bool feasible = false;  // meets the caller's feasibility criterion
   int rollouts = 1;       // simulations it took (robust planning: worlds rolled out); counts toward budgets
+  // Of those, the ones whose simulation diverged, by reason (the objective's Divergence order: the
+  // state turned non-finite, a contact force beyond any physical bound). They still have a value.
+  std::array<int, 2> diverged{};
 };
 
 // Evaluates every x (each in [0, 1]^n) into out (resized by the callee to x.size()).
@@ -39,6 +43,7 @@ struct GenerationRecord {
   double rollouts_per_second = 0;  // of this generation
   int genes = 0;                   // evaluated in this generation
   long generation_rollouts = 0;    // their rollouts (more than genes when each is scored in several worlds)
+  std::array<int, 2> generation_diverged{};  // their rollouts that diverged, by reason (Evaluation::diverged)
 };
 
 struct SearchOptions {
@@ -68,6 +73,7 @@ struct SearchSummary {
   int generations = 0;
   long rollouts = 0;         // simulations, Evaluation::rollouts summed
   long evaluations = 0;      // points evaluated
+  std::array<long, 2> diverged{};  // rollouts whose simulation diverged, by reason (Evaluation::diverged)
   double best = 0;
   VecX best_x;
   bool best_feasible = false;

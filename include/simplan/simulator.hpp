@@ -86,6 +86,9 @@ struct Sensors {
   int env_collisions = 0;   // vertices of the collision-checked links below a surface
   double env_collision_depth = 0;  // their summed depth [m] (smoothed under contact_smoothing)
   int self_collisions = 0;  // body pairs whose hulls intersect, at the last check
+  // The magnitudes of the touching bodies' contact forces, summed (springs and friction; the implicit
+  // damping is not in it) [N]: what tells a diverged contact from a hard landing.
+  double contact_force = 0;
 };
 
 class Simulator {

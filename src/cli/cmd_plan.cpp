@@ -65,6 +65,19 @@ int runPlan(const PlanArgs& args) {
     };
     o.ranks = mpi.size();
   }
+  // Refuse up front what cannot fit, rather than swap for minutes and die (a typo'd population).
+  if (const double available = availableMemoryBytes(); available > 0) {
+    const MemoryEstimate mem = estimateMemory(objective, o);
+    if (mem.total() > 0.8 * available) {
+      char msg[320];
+      std::snprintf(msg, sizeof msg,
+                    "a generation of %ld genes in %d worlds on %d threads needs about %.1f GiB of memory; this machine "
+                    "has %.1f GiB available",
+                    mem.population, mem.worlds, mem.threads, mem.total() / 1073741824.0, available / 1073741824.0);
+      if (args.population >= 0) throw Error("", 0, "--population", msg);
+      throw Error(problem.path, problem.search.population_line, "search.population", msg);
+    }
+  }
   if (args.resume && !std::filesystem::exists(std::filesystem::path(args.out) / "checkpoint.json"))
     throw Error(args.out, 0, "--resume", "no checkpoint.json in this folder to resume from");
 

@@ -217,6 +217,7 @@ Problem readProblem(const std::string& path, const Model& m) {
     }
     if (s["population"]) {
       ss.population = r.toInt(s["population"], "search.population");
+      ss.population_line = YamlReader::line(s["population"]);
       if (ss.population < 0) r.fail(s["population"], "search.population", "must not be negative");
     }
     if (s["budget_rollouts"]) {

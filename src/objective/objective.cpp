@@ -113,6 +113,15 @@ MotionObjective::~MotionObjective() = default;
 std::unique_ptr<SimData> MotionObjective::makeRolloutData() const { return std::make_unique<SimData>(*sim_); }
 std::unique_ptr<SimData> MotionObjective::makeSmoothRolloutData() const { return std::make_unique<SimData>(*smooth_sim_); }
 
+const char* divergenceName(Divergence d) {
+  switch (d) {
+    case Divergence::None: return "none";
+    case Divergence::NonFinite: return "non-finite state";
+    case Divergence::ContactForce: return "contact force beyond any physical bound";
+  }
+  return "?";
+}
+
 const char* SmoothTerms::name(int k) {
   static const char* names[] = {"joint_excess", "foot_excess", "root_position", "root_rotation", "collision_depth"};
   return k >= 0 && k < kCount ? names[k] : "?";
@@ -178,6 +187,10 @@ void MotionObjective::startRollout(const Simulator& sim, SimData& d, bool exact)
 
 namespace {
 
+// A contact force of a thousand times the robot's weight: landings and impacts stay far below it (tens
+// of weights at most), a diverging contact passes it within a few steps of going wrong.
+constexpr double kPhysicalContactWeights = 1e3;
+
 double barrierSum(const auto& abs_values, const Limit& l) {
   double s = 0;
   for (Eigen::Index i = 0; i < abs_values.size(); ++i) s += barrier(abs_values[i], l);
@@ -205,6 +218,7 @@ RolloutTerms MotionObjective::evaluate(const PostureTrajectory& traj, SimData& d
   long rest_steps = 0;
 
   startRollout(sim, d, true);
+  const double weight = m.totalMass() * m.gravity.norm();
   VecX qd(nj), servo(nj), q_before, v_before(m.nv);
   const Eigen::Quaterniond start_rot(start_root_.R), goal_rot(problem_.goal_root.R);
   double sum_tau2 = 0, sum_w2 = 0, pe = 0, pf = 0, pc = 0;
@@ -228,6 +242,12 @@ RolloutTerms MotionObjective::evaluate(const PostureTrajectory& traj, SimData& d
     sum_w2 += v_before.tail(nj).squaredNorm() / nj * dt;
     if (!std::isfinite(sum_tau2 + sum_w2) || !d.q.allFinite()) {
       r.stop_reason = "the simulation diverged";
+      r.diverged = Divergence::NonFinite;
+      break;
+    }
+    if (s.contact_force > kPhysicalContactWeights * weight) {
+      r.stop_reason = "the simulation diverged (contact force beyond any physical bound)";
+      r.diverged = Divergence::ContactForce;
       break;
     }
     const double e = barrierSum(tau, op.joint_torque) + barrierSum(w, op.joint_velocity);

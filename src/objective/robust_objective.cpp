@@ -1,6 +1,7 @@
 #include "simplan/robust_objective.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numeric>
 
@@ -88,6 +89,7 @@ void evaluateBatch(const RobustnessSettings& st, int K, const std::function<doub
   if (n == 0) return;
   std::vector<std::vector<double>> f(n);
   std::vector<int> feasible(n, 0);
+  std::vector<std::array<int, 2>> diverged(n);
   std::vector<WorldTask> tasks;
   std::vector<Evaluation> results;
   auto runTasks = [&] {
@@ -97,6 +99,7 @@ void evaluateBatch(const RobustnessSettings& st, int K, const std::function<doub
       const WorldTask& w = tasks[t];
       f[w.gene].push_back(std::isfinite(results[t].f) ? results[t].f : 1e300);
       feasible[w.gene] += results[t].feasible ? 1 : 0;
+      for (size_t r = 0; r < diverged[w.gene].size(); ++r) diverged[w.gene][r] += results[t].diverged[r];
     }
     tasks.clear();
   };
@@ -109,7 +112,7 @@ void evaluateBatch(const RobustnessSettings& st, int K, const std::function<doub
     for (int k = 1; k < K; ++k)
       for (int i = 0; i < n; ++i) tasks.push_back({i, k});
     runTasks();
-    for (int i = 0; i < n; ++i) out[i] = combineWorlds(st, K, f[i], feasible[i]);
+    for (int i = 0; i < n; ++i) out[i] = combineWorlds(st, K, f[i], feasible[i]), out[i].diverged = diverged[i];
     return;
   }
 
@@ -165,6 +168,7 @@ void evaluateBatch(const RobustnessSettings& st, int K, const std::function<doub
     }
     alive.swap(next);
   }
+  for (int i = 0; i < n; ++i) out[i].diverged = diverged[i];
 }
 
 }  // namespace simplan

@@ -121,10 +121,14 @@ std::exception_ptr evaluateShare(long long count, int dim, std::vector<double>& 
     error = std::current_exception();
     e.assign(static_cast<size_t>(mine), Evaluation{});
   }
-  std::vector<double> send(2 * static_cast<size_t>(mine));
+  // Per point: f, feasible, and its diverged rollouts by reason.
+  constexpr int kFields = 4;
+  std::vector<double> send(kFields * static_cast<size_t>(mine));
   for (size_t i = 0; i < e.size(); ++i) {
-    send[2 * i] = e[i].f;
-    send[2 * i + 1] = e[i].feasible ? 1.0 : 0.0;
+    send[kFields * i] = e[i].f;
+    send[kFields * i + 1] = e[i].feasible ? 1.0 : 0.0;
+    send[kFields * i + 2] = e[i].diverged[0];
+    send[kFields * i + 3] = e[i].diverged[1];
   }
   std::vector<int> counts, displs;
   std::vector<double> recv;
@@ -133,7 +137,7 @@ std::exception_ptr evaluateShare(long long count, int dim, std::vector<double>& 
     displs.resize(size);
     int at = 0;
     for (int r = 0; r < size; ++r) {
-      counts[r] = static_cast<int>(2 * shareOf(count, r, size));
+      counts[r] = static_cast<int>(kFields * shareOf(count, r, size));
       displs[r] = at;
       at += counts[r];
     }
@@ -149,8 +153,11 @@ std::exception_ptr evaluateShare(long long count, int dim, std::vector<double>& 
     // Rank r's block holds genes r, r + size, ... in that order.
     for (int r = 0; r < size; ++r)
       for (long long k = 0; k < shareOf(count, r, size); ++k) {
-        const double* v = recv.data() + displs[r] + 2 * k;
-        (*out)[static_cast<size_t>(r + k * size)] = Evaluation{v[0], v[1] != 0.0};
+        const double* v = recv.data() + displs[r] + kFields * k;
+        Evaluation& ev = (*out)[static_cast<size_t>(r + k * size)];
+        ev.f = v[0];
+        ev.feasible = v[1] != 0.0;
+        ev.diverged = {static_cast<int>(v[2]), static_cast<int>(v[3])};
       }
   }
   return error;

@@ -10,12 +10,26 @@
 #include <iostream>
 #include <mutex>
 #include <sstream>
+#include <thread>
 
 #include "simplan/error.hpp"
 #include "simplan/recording.hpp"
 #include "simplan/thread_pool.hpp"
 
 namespace simplan {
+
+namespace {
+// estimateMemory's coefficients (docs/planning.md, "Memory"). Per gene: paper-ea's population, step
+// sizes and asked step sizes, the asked points, and the two copies its sort makes; each coordinate of
+// the population and step sizes again in the checkpoint's JSON and its text; per world, the gene
+// encoded as a task and its score. Measured on 17 genes: 2.7 to 3.0 KB per gene without worlds; the
+// rollout data of humanoid32 (1312 vertices, 33 bodies): 122 KB per worker and world.
+constexpr double kGeneCopies = 6;
+constexpr double kCheckpointBytesPerCoordinate = 2 * 48.0;
+constexpr double kEvaluationBytes = 64;
+constexpr double kSimDataBytesPerVertex = 80;
+constexpr double kSimDataBytesPerBody = 512;
+}  // namespace
 
 SearchOptions searchOptionsOf(const Problem& p) {
   SearchOptions o;
@@ -62,11 +76,11 @@ std::string historyCsv(const std::vector<GenerationRecord>& h) {
   std::ostringstream s;
   s << std::setprecision(17)
     << "generation,rollouts,seconds,best,generation_best,generation_median,generation_feasible,rollouts_per_second,genes,"
-       "generation_rollouts\n";
+       "generation_rollouts,diverged_nonfinite,diverged_contact_force\n";
   for (const auto& r : h)
     s << r.generation << ',' << r.rollouts << ',' << r.seconds << ',' << r.best << ',' << r.generation_best << ','
       << r.generation_median << ',' << r.generation_feasible << ',' << r.rollouts_per_second << ',' << r.genes << ','
-      << r.generation_rollouts << '\n';
+      << r.generation_rollouts << ',' << r.generation_diverged[0] << ',' << r.generation_diverged[1] << '\n';
   return s.str();
 }
 
@@ -191,6 +205,7 @@ void WorldRollouts::operator()(const std::vector<VecX>& tasks, std::vector<Evalu
     if (k < 0 || k >= obj_.size()) throw std::logic_error("a task names a world the objective does not have");
     const RolloutTerms t = obj_.world(k).evaluate(VecX(x.head(x.size() - 1)), *data_[worker][k]);
     out[i] = Evaluation{t.objective, t.feasible, 1};
+    if (t.diverged != Divergence::None) ++out[i].diverged[static_cast<int>(t.diverged) - 1];
   });
 }
 
@@ -216,6 +231,32 @@ RacingOptions racingOptionsOf(const RobustnessSettings& st, const std::string& a
 namespace {
 constexpr int kStraightGenes = 4;
 }  // namespace
+
+MemoryEstimate estimateMemory(const MotionObjective& obj, const PlanOptions& options) {
+  MemoryEstimate e;
+  const Model& m = obj.model();
+  const RobustnessSettings& rs = obj.problem().robustness;
+  e.worlds = rs.enabled() ? rs.scenarios : 1;
+  e.threads = options.threads > 0 ? options.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int pop = options.search.population;
+  e.population = pop > 0 ? pop : options.search.algorithm == "cmaes" ? 64 : 1024;
+  const double coordinate = 8.0, vector_overhead = 48.0;
+  const double gene = obj.dim() * coordinate + vector_overhead;
+  e.genes_bytes = e.population * (kGeneCopies * gene + kCheckpointBytesPerCoordinate * obj.dim() +
+                                  e.worlds * (gene + coordinate + kEvaluationBytes));
+  e.worlds_bytes = double(e.threads) * e.worlds * (kSimDataBytesPerVertex * m.nvertex() + kSimDataBytesPerBody * m.nbody());
+  return e;
+}
+
+double availableMemoryBytes() {
+  std::ifstream in("/proc/meminfo");
+  std::string key;
+  double kib = 0;
+  std::string unit;
+  while (in >> key >> kib >> unit)
+    if (key == "MemAvailable:") return kib * 1024.0;
+  return 0;
+}
 
 PlanResult plan(const MotionObjective& obj, const PlanOptions& options) {
   const RobustObjective robust(obj, ensembleSeed(obj.problem(), options.search.seed));
@@ -269,6 +310,11 @@ PlanResult plan(const MotionObjective& obj, const PlanOptions& options) {
       remaining += std::to_string(left) + " rollouts left (~" + std::to_string(static_cast<long>(eta)) + " s)";
     }
     if (remaining.empty()) remaining = "until stagnation";
+    // A diverging rollout is scored as stopped and the search goes on, but never silently.
+    for (int k = 0; k < 2; ++k)
+      if (rec.generation_diverged[k] > 0)
+        remaining += ", " + std::to_string(rec.generation_diverged[k]) + " rollouts diverged (" +
+                     divergenceName(static_cast<Divergence>(k + 1)) + ")";
     char worlds[128] = "";
     if (robust.size() > 1)
       std::snprintf(worlds, sizeof worlds, "gen %4d  robust best %.4g over %d worlds, %.2f rollouts/gene | nominal ",
@@ -344,6 +390,8 @@ PlanResult plan(const MotionObjective& obj, const PlanOptions& options) {
       j["elite"].push_back({{"objective", e.f}, {"feasible", e.feasible},
                             {"gene", std::vector<double>(e.x.data(), e.x.data() + e.x.size())}});
     j["evaluations"] = s.evaluations;
+    j["diverged_rollouts"] = {{divergenceName(Divergence::NonFinite), s.diverged[0]},
+                              {divergenceName(Divergence::ContactForce), s.diverged[1]}};
     j["rollouts_per_gene"] = s.evaluations > 0 ? double(s.rollouts) / s.evaluations : 0.0;
     j["ensemble"] = ensembleJson(robust, racing, result);
     j["stage1"] = {{"objective", result.stage1_best.objective}, {"feasible", result.stage1_best.feasible}};

@@ -223,6 +223,7 @@ void contactForces(const Simulator& sim, SimData& d) {
   const std::vector<Simulator::Box>& body_box = sim.bodyBoxes();
   Sensors& s = d.sensors;
   s.touching = s.sticking = s.sliding = s.env_collisions = 0;
+  s.contact_force = 0;
   s.env_collision_depth = 0;
   Vec3 foot_force[2] = {Vec3::Zero(), Vec3::Zero()}, foot_moment[2] = {Vec3::Zero(), Vec3::Zero()};
 
@@ -433,6 +434,7 @@ void contactForces(const Simulator& sim, SimData& d) {
     }
     d.body_touching[b] = any;
     if (!any) continue;
+    s.contact_force += wrench.tail<3>().norm();
     if (b0 != 0) {
       // sum b g g^T with g = [x x n0; n0] = [-N x; n0], N = [n0]x.
       const Mat3 N = skew(n0);
