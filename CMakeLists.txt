@@ -131,6 +131,7 @@ add_executable(simplan
   src/cli/cmd_bench_rollouts.cpp
   src/cli/cmd_refine.cpp
   src/cli/cmd_bench_refine.cpp
+  src/cli/cmd_bench_report.cpp
   src/cli/cmd_export.cpp
   src/cli/cmd_render.cpp
   src/cli/octave.cpp

@@ -36,6 +36,15 @@ add_dependencies(simplan_tests simplan)
 target_link_libraries(simplan_tests PRIVATE ZLIB::ZLIB)
 gtest_discover_tests(simplan_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
+# The user-facing documents: links resolve, the README's commands run as written (small budgets),
+# and bench/run_all still writes every table of docs/benchmarks.md.
+add_test(NAME Docs.LinksResolve COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_links.sh ${CMAKE_SOURCE_DIR})
+add_test(NAME Docs.ReadmeCommandsRun
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/docs/readme_commands.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+add_test(NAME Docs.BenchRunAllWritesEveryTable
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/docs/bench_run_all.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+set_tests_properties(Docs.ReadmeCommandsRun Docs.BenchRunAllWritesEveryTable PROPERTIES TIMEOUT 900)
+
 # simplan replay (MuJoCo) and MPI across ranks.
 target_sources(simplan_tests PRIVATE replay_test.cpp mpi_test.cpp)
 if(SIMPLAN_WITH_MPI)

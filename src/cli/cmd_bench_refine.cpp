@@ -16,7 +16,9 @@ int runBenchRefine(const BenchRefineArgs& args) {
   const std::vector<std::string> problems = args.problems.empty() ? kneeProblems() : args.problems;
   const std::string out = args.out.empty() ? (std::filesystem::temp_directory_path() / "simplan-bench-refine").string() : args.out;
   nlohmann::json all = nlohmann::json::array();
-  std::printf("%-18s %4s | %-24s | %-24s | %s\n", "problem", "seed", "stage 1 alone", "stage 1 + Ipopt", "improvement");
+  // With --json, stdout carries the JSON alone, so that scripts read it whole; the table goes to stderr.
+  FILE* table = args.json ? stderr : stdout;
+  std::fprintf(table, "%-18s %4s | %-24s | %-24s | %s\n", "problem", "seed", "stage 1 alone", "stage 1 + Ipopt", "improvement");
   for (const std::string& path : problems) {
     const Model model = loadRobot(robotPathOf(path), {});
     const Problem problem = readProblem(path, model);
@@ -45,11 +47,11 @@ int runBenchRefine(const BenchRefineArgs& args) {
       o.out_dir = (std::filesystem::path(out) / name / std::to_string(seed) / "two_stage").string();
       const PlanResult both = plan(objective, o);
       const double gain = (alone.best.objective - both.best.objective) / alone.best.objective;
-      std::printf("%-18s %4d | %10.4g %-13s | %10.4g %-13s | %+.1f%%  (%.0f s, %.0f s)\n", name.c_str(), seed,
+      std::fprintf(table, "%-18s %4d | %10.4g %-13s | %10.4g %-13s | %+.1f%%  (%.0f s, %.0f s)\n", name.c_str(), seed,
                   alone.best.objective, alone.best.feasible ? "feasible" : "infeasible", both.best.objective,
                   both.best.feasible ? "feasible" : "infeasible", 100 * gain, alone.search.wall_seconds,
                   both.search.wall_seconds + (both.stage2 ? both.stage2->wall_seconds : 0));
-      std::fflush(stdout);
+      std::fflush(table);
       all.push_back({{"problem", name}, {"seed", seed}, {"stage1_objective", alone.best.objective},
                      {"stage1_feasible", alone.best.feasible}, {"two_stage_objective", both.best.objective},
                      {"two_stage_feasible", both.best.feasible}, {"half_stage1_objective", both.stage1_best.objective},

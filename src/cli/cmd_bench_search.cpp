@@ -30,7 +30,9 @@ int runBenchSearch(const BenchSearchArgs& args) {
   const std::string out = args.out.empty() ? (std::filesystem::temp_directory_path() / "simplan-bench-search").string() : args.out;
 
   nlohmann::json all = nlohmann::json::array();
-  std::printf("%-18s %-14s %4s %9s %12s %12s %10s %7s\n", "problem", "algorithm", "seed", "feasible", "first_feas_s",
+  // With --json, stdout carries the JSON alone, so that scripts read it whole; the table goes to stderr.
+  FILE* table = args.json ? stderr : stdout;
+  std::fprintf(table, "%-18s %-14s %4s %9s %12s %12s %10s %7s\n", "problem", "algorithm", "seed", "feasible", "first_feas_s",
               "first_feas_n", "best", "t_m");
   for (const std::string& path : problems) {
     const Model model = loadRobot(robotPathOf(path), {});
@@ -57,21 +59,26 @@ int runBenchSearch(const BenchSearchArgs& args) {
         std::filesystem::remove_all(o.out_dir);
         const PlanResult r = plan(objective, o);
         const auto& s = r.search;
-        feasible += r.best.feasible;
+        // What the search minimized: the robust score over the problem's worlds when it has an ensemble.
+        const bool robust_ok = r.worlds > 1 ? r.robust.feasible : r.best.feasible;
+        const double robust_f = r.worlds > 1 ? r.robust.f : r.best.objective;
+        feasible += robust_ok;
         if (s.first_feasible_seconds >= 0) first_s.push_back(s.first_feasible_seconds), first_n.push_back(s.first_feasible_rollouts);
-        best.push_back(r.best.objective);
+        best.push_back(robust_f);
         tm.push_back(r.best.duration);
-        std::printf("%-18s %-14s %4d %9s %12.1f %12ld %10.4g %7.2f\n", name.c_str(), alg.c_str(), seed,
-                    r.best.feasible ? "yes" : "no", s.first_feasible_seconds, s.first_feasible_rollouts,
-                    r.best.objective, r.best.duration);
-        std::fflush(stdout);
-        all.push_back({{"problem", name}, {"algorithm", alg}, {"seed", seed}, {"feasible", r.best.feasible},
+        std::fprintf(table, "%-18s %-14s %4d %9s %12.1f %12ld %10.4g %7.2f\n", name.c_str(), alg.c_str(), seed,
+                    robust_ok ? "yes" : "no", s.first_feasible_seconds, s.first_feasible_rollouts, robust_f,
+                    r.best.duration);
+        std::fflush(table);
+        all.push_back({{"problem", name}, {"algorithm", alg}, {"seed", seed}, {"feasible", robust_ok},
                        {"first_feasible_seconds", s.first_feasible_seconds},
-                       {"first_feasible_rollouts", s.first_feasible_rollouts}, {"best", r.best.objective},
+                       {"first_feasible_rollouts", s.first_feasible_rollouts}, {"best", robust_f},
+                       {"worlds", r.worlds}, {"feasible_worlds", r.feasibleWorlds()},
+                       {"nominal_objective", r.best.objective}, {"nominal_feasible", r.best.feasible},
                        {"t_m", r.best.duration}, {"rollouts", s.rollouts}, {"threads", r.threads},
                        {"budget_seconds", args.budget_seconds}});
       }
-      std::printf("%-18s %-14s %4s %6d/%-2d %12.1f %12.0f %10.4g %7.2f   (medians)\n", name.c_str(), alg.c_str(), "all",
+      std::fprintf(table, "%-18s %-14s %4s %6d/%-2d %12.1f %12.0f %10.4g %7.2f   (medians)\n", name.c_str(), alg.c_str(), "all",
                   feasible, args.seeds, median(first_s), median(first_n), median(best), median(tm));
     }
   }

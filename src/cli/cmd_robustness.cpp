@@ -71,10 +71,10 @@ void writeRobustnessCheck(const RobustnessArgs& args) {
 
   std::printf("robustness: reached the goal in %d of %d fresh worlds (%.0f%%, seed %llu)", c.reached,
               static_cast<int>(c.worlds.size()), 100 * c.success_rate, c.seed);
-  if (c.mujoco_run)
-    std::printf("; MuJoCo: %s, root %.3f m from the goal%s", c.mujoco.reached ? "reached" : "NOT reached",
-                c.mujoco.root_distance, c.mujoco.fell ? (", fell at " + std::to_string(c.mujoco.fall_time) + " s").c_str() : "");
-  else if (!c.mujoco_error.empty())
+  if (c.mujoco_run) {
+    std::printf("; MuJoCo: %s, root %.3f m from the goal", c.mujoco.reached ? "reached" : "NOT reached", c.mujoco.root_distance);
+    if (c.mujoco.fell) std::printf(", fell at %.2f s", c.mujoco.fall_time);
+  } else if (!c.mujoco_error.empty())
     std::printf("; MuJoCo could not replay it: %s", c.mujoco_error.c_str());
   std::printf("\n");
   std::string written = "robustness.csv, robustness.json";

@@ -144,6 +144,13 @@ struct BenchRefineArgs {
 };
 int runBenchRefine(const BenchRefineArgs& args);
 
+struct BenchReportArgs {
+  std::string dir;     // a bench/run_all output folder
+  std::string out;     // write the regenerated Markdown here (default: stdout unless --update)
+  std::string update;  // rewrite the generated blocks of this document (docs/benchmarks.md)
+};
+int runBenchReport(const BenchReportArgs& args);
+
 }  // namespace simplan::cli
 
 namespace simplan::cli {

@@ -183,7 +183,7 @@ int main(int argc, char** argv) {
   bsearch_cmd->add_option("--budget-seconds", bsearch.budget_seconds, "wall budget per run")->check(CLI::PositiveNumber);
   bsearch_cmd->add_option("--threads", bsearch.threads, "worker threads (default: all cores)");
   bsearch_cmd->add_option("--out", bsearch.out, "folder for the runs' outputs");
-  bsearch_cmd->add_flag("--json", bsearch.json, "also print every run as JSON");
+  bsearch_cmd->add_flag("--json", bsearch.json, "print every run as JSON on stdout (the table goes to stderr)");
 
   simplan::cli::BenchRolloutsArgs brol;
   auto* brol_cmd = bench_cmd->add_subcommand("rollouts", "rollouts/s of a problem on 1 and on N threads");
@@ -200,7 +200,13 @@ int main(int argc, char** argv) {
   bref_cmd->add_option("--budget-seconds", bref.budget_seconds, "wall budget per run")->check(CLI::PositiveNumber);
   bref_cmd->add_option("--threads", bref.threads, "worker threads (default: all cores)");
   bref_cmd->add_option("--out", bref.out, "folder for the runs' outputs");
-  bref_cmd->add_flag("--json", bref.json, "also print every run as JSON");
+  bref_cmd->add_flag("--json", bref.json, "print every run as JSON on stdout (the table goes to stderr)");
+
+  simplan::cli::BenchReportArgs brep;
+  auto* brep_cmd = bench_cmd->add_subcommand("report", "the Markdown tables of docs/benchmarks.md from a bench/run_all folder");
+  brep_cmd->add_option("dir", brep.dir, "bench/run_all --out folder")->required();
+  brep_cmd->add_option("--out", brep.out, "write the tables here (default: stdout)");
+  brep_cmd->add_option("--update", brep.update, "rewrite the generated blocks of this document (docs/benchmarks.md)");
 
   simplan::cli::RecordArgs record;
   auto* record_cmd = app.add_subcommand("record", "simulate an experiment log with hidden parameters and sensor noise");
@@ -251,6 +257,7 @@ int main(int argc, char** argv) {
     if (*replay_cmd) return simplan::cli::runReplay(rep);
     if (*rob_cmd) return simplan::cli::runRobustness(rob);
     if (*bref_cmd) return simplan::cli::runBenchRefine(bref);
+    if (*brep_cmd) return simplan::cli::runBenchReport(brep);
     if (*brol_cmd) return simplan::cli::runBenchRollouts(brol);
     if (*bsearch_cmd) return simplan::cli::runBenchSearch(bsearch);
     if (*bsim_cmd) return simplan::cli::runBenchSim(bsim);
