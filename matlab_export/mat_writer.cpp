@@ -75,8 +75,8 @@ Value& Value::set(const std::string& name, Value v) {
       old = std::move(v);
       return old;
     }
-  fields.emplace_back(f, std::move(v));
-  return fields.back().second;
+  fields.push_back({f, std::move(v)});
+  return fields.back().value;
 }
 
 const Value* Value::get(const std::string& name) const {
@@ -104,7 +104,7 @@ void addUnique(Value& st, const std::string& key, Value v) {
     f = fieldName(key).substr(0, 63 - suffix.size());
     f.append(suffix);
   }
-  st.fields.emplace_back(f, std::move(v));
+  st.fields.push_back({f, std::move(v)});
 }
 
 Value fromJsonValue(const ojson& j);
@@ -156,7 +156,7 @@ Value fromJsonValue(const ojson& j) {
     same_fields = same_fields && e.kind == Value::Kind::Struct && e.fields.size() == elements.front().fields.size();
     if (!same_fields) break;
     for (size_t f = 0; f < e.fields.size(); ++f)
-      same_fields = same_fields && e.fields[f].first == elements.front().fields[f].first;
+      same_fields = same_fields && e.fields[f].name == elements.front().fields[f].name;
   }
   Value v;
   v.kind = same_fields ? Value::Kind::StructArray : Value::Kind::Cell;
@@ -268,7 +268,7 @@ VarPtr toMatvar(const char* name, const Value& v, const std::string& path) {
       for (size_t e = 0; e < dims[1]; ++e) {
         const Value& el = array ? v.elements[e] : v;
         for (size_t f = 0; f < el.fields.size(); ++f) {
-          VarPtr field = toMatvar(nullptr, el.fields[f].second, path);
+          VarPtr field = toMatvar(nullptr, el.fields[f].value, path);
           Mat_VarSetStructFieldByIndex(m, f, e, field.release());
         }
       }

@@ -215,6 +215,16 @@ struct Driver {
   }
 
   void load(const json& j) {
+    // A foreign or damaged checkpoint (a key missing, a value of the wrong type) is the user's file,
+    // not an internal error.
+    try {
+      loadFields(j);
+    } catch (const json::exception& e) {
+      throw Error(opt.checkpoint, 0, "", std::string("unreadable checkpoint: ") + e.what());
+    }
+  }
+
+  void loadFields(const json& j) {
     const auto mismatch = [&](const char* what) {
       throw Error(opt.checkpoint, 0, what, "differs from this run's; start a new run without --resume or use another folder");
     };
@@ -317,7 +327,11 @@ SearchSummary runNlopt(Driver& d, const std::string& name) {
   std::vector<double> replay;
   if (const json j = d.resumeState(); !j.is_null()) {
     d.load(j);
-    replay = j.at("values").get<std::vector<double>>();
+    try {
+      replay = j.at("values").get<std::vector<double>>();
+    } catch (const json::exception& e) {
+      throw Error(d.opt.checkpoint, 0, "values", std::string("unreadable checkpoint: ") + e.what());
+    }
   }
   struct Context {
     explicit Context(Driver& driver) : d(driver) {}

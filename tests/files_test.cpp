@@ -8,6 +8,8 @@
 #include <functional>
 #include <sstream>
 
+#include <nlohmann/json.hpp>
+
 #include "config/csv_reader.hpp"
 #include "simplan/error.hpp"
 #include "simplan/identify.hpp"
@@ -16,6 +18,7 @@
 #include "simplan/robot_loader.hpp"
 #include "simplan/robustness.hpp"
 #include "simplan/run_folder.hpp"
+#include "simplan/search.hpp"
 #include "test_util.hpp"
 
 namespace simplan {
@@ -225,6 +228,40 @@ TEST(BundledFiles, IdentificationFilesAndLogsWithWindowsLineEndsReadIdentically)
   EXPECT_EQ(lb.measured.array().isNaN().count(), la.measured.array().isNaN().count());
   EXPECT_TRUE((lb.measured.array() == la.measured.array() || la.measured.array().isNaN()).all());
   EXPECT_EQ(lb.sample_period, la.sample_period);
+}
+
+// What scripts/fuzz found, each a minimal case of its finding: every one escaped as an internal error.
+TEST(FuzzFindings, AListOrAMapAsAYamlKeyIsAnErrorNamingTheLine) {
+  const fs::path dir = test::freshTempDir("Files", "fuzz_yaml_keys");
+  const Model model = loadRobot("humanoid32");
+  // fuzz_problem: "{normal: 0,[ 0, 1], offset: 0}" made [0, 1] a key of the plane.
+  writeText(dir / "p.yaml", "robot: humanoid32\nenvironment:\n  planes: [{normal: [0, 0, 1], [0, 1]: x}]\n");
+  const std::string e1 = errorOf([&] { readProblem((dir / "p.yaml").string(), model); });
+  EXPECT_NE(e1.find("p.yaml:3: 'environment.planes': a key must be a name"), std::string::npos) << e1;
+  // fuzz_identify: "? [a, b]" as a parameter's name.
+  writeText(dir / "ident.yaml", "parameters:\n  ? [a, b]\n  : {lower: 1, upper: 2}\n");
+  const std::string e2 = errorOf([&] { readIdentifyConfig((dir / "ident.yaml").string(), model); });
+  EXPECT_NE(e2.find("ident.yaml:2: 'parameters': a key must be a name"), std::string::npos) << e2;
+}
+
+TEST(FuzzFindings, ACheckpointMissingAKeyIsAnErrorNamingTheFile) {
+  // fuzz_checkpoint: a real checkpoint without its best_x.
+  std::ifstream in(kSource / "tests" / "fuzz" / "checkpoint.json");
+  nlohmann::json j = nlohmann::json::parse(in);
+  j.erase("best_x");
+  const fs::path dir = test::freshTempDir("Files", "fuzz_checkpoint");
+  writeText(dir / "checkpoint.json", j.dump());
+  SearchOptions o;
+  o.checkpoint = (dir / "checkpoint.json").string();
+  o.resume = true;
+  o.seed = j.at("seed").get<unsigned long long>();
+  o.population = j.at("population").get<int>();
+  o.budget_rollouts = j.at("rollouts").get<long>() + 8;
+  const std::string e = errorOf([&] {
+    minimize(j.at("dim").get<int>(), [](const std::vector<VecX>& x, std::vector<Evaluation>& out) { out.assign(x.size(), {}); }, o);
+  });
+  EXPECT_NE(e.find("checkpoint.json: unreadable checkpoint"), std::string::npos) << e;
+  EXPECT_NE(e.find("best_x"), std::string::npos) << e;
 }
 
 }  // namespace

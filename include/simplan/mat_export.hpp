@@ -18,6 +18,8 @@ namespace simplan {
 
 namespace mat {
 
+struct Field;
+
 // A MATLAB value: a real double matrix (column-major), a logical, a char row, a struct (scalar,
 // or a 1 x n struct array when every element has the same fields), or a cell row.
 struct Value {
@@ -25,7 +27,8 @@ struct Value {
   size_t rows = 0, cols = 0;
   std::vector<double> numbers;  // Matrix: rows x cols, column-major; Logical: one 0/1
   std::string text;             // String
-  std::vector<std::pair<std::string, Value>> fields;  // Struct
+  // Struct. Field, not std::pair: a pair needs Value complete where Value declares it (clang).
+  std::vector<Field> fields;
   std::vector<Value> elements;  // StructArray (each a Struct with the same fields), Cell
 
   static Value scalar(double x);
@@ -40,6 +43,11 @@ struct Value {
   // Struct: adds (or replaces) a field; the name is made a valid MATLAB identifier.
   Value& set(const std::string& name, Value v);
   const Value* get(const std::string& name) const;
+};
+
+struct Field {
+  std::string name;
+  Value value;
 };
 
 // A valid MATLAB field name: letters, digits and underscores, starting with a letter, at most 63

@@ -93,6 +93,7 @@ void readIdentified(const YamlReader& r, const YAML::Node& at, const std::string
   const YamlReader id(path);
   const YAML::Node& params = id.root()["parameters"];
   if (!params || !params.IsMap()) id.fail(id.root(), "parameters", "missing: not an identified.yaml of simplan identify");
+  id.requireMap(params, "parameters");
   for (const auto& kv : params) {
     const std::string name = kv.first.as<std::string>(), key = "parameters." + name;
     if (name.rfind("bias.", 0) == 0) continue;  // sensors, not the model

@@ -23,6 +23,10 @@ void YamlReader::fail(const YAML::Node& node, const std::string& key, const std:
 
 void YamlReader::requireMap(const YAML::Node& node, const std::string& context) const {
   if (!node.IsMap()) fail(node, context, "expected a map of keys");
+  // YAML allows a list or a map as a key ("{[0, 1]: x}", "? [a]"); a name is what every caller
+  // reads a key as.
+  for (const auto& kv : node)
+    if (!kv.first.IsScalar()) fail(kv.first, context, "a key must be a name, not a list or a map");
 }
 
 void YamlReader::checkKeys(const YAML::Node& node, const std::string& context,

@@ -23,7 +23,8 @@ class YamlReader {
 
   [[noreturn]] void fail(const YAML::Node& node, const std::string& key, const std::string& msg) const;
 
-  // `node` must be a map whose keys are all in `allowed`; `context` names it in messages ("joints").
+  // `node` must be a map (whose keys are all names: then kv.first.as<std::string>() cannot throw);
+  // checkKeys also wants every key in `allowed`. `context` names it in messages ("joints").
   void requireMap(const YAML::Node& node, const std::string& context) const;
   void checkKeys(const YAML::Node& node, const std::string& context,
                  std::initializer_list<const char*> allowed) const;
