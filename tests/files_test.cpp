@@ -5,7 +5,6 @@
 
 #include <algorithm>
 #include <fstream>
-#include <functional>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -63,15 +62,6 @@ fs::path windowsCopyOf(const fs::path& dir, const std::vector<std::string>& file
   return out;
 }
 
-std::string errorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
-
 // Everything a loaded robot's behaviour depends on, exactly.
 std::string fingerprint(const Model& m) {
   std::ostringstream s;
@@ -111,22 +101,22 @@ TEST(CsvReader, WindowsAndSpreadsheetQuirksReadAsThePlainFile) {
 TEST(CsvReader, NamesAnInvisibleCharacterThatRemains) {
   const fs::path dir = test::freshTempDir("Files", "csv_invisible");
   writeText(dir / "zwsp.csv", "time,l_knee\xE2\x80\x8Bp\n0,1\n");
-  const std::string e1 = errorOf([&] { config::readCsvText((dir / "zwsp.csv").string()); });
+  const std::string e1 = test::errorOf([&] { config::readCsvText((dir / "zwsp.csv").string()); });
   EXPECT_NE(e1.find("zwsp.csv:1"), std::string::npos) << e1;
   EXPECT_NE(e1.find("U+200B (zero-width space) at byte 7"), std::string::npos) << e1;
 
   writeText(dir / "nbsp.csv", "time,a\n0,1\n0.1,2\xC2\xA0\n");
   const auto t = config::readCsvText((dir / "nbsp.csv").string());
-  const std::string e2 = errorOf([&] { t.number(t.rows[1], 1); });
+  const std::string e2 = test::errorOf([&] { t.number(t.rows[1], 1); });
   EXPECT_NE(e2.find("nbsp.csv:3: 'a': not a number"), std::string::npos) << e2;
   EXPECT_NE(e2.find("U+00A0 (no-break space)"), std::string::npos) << e2;
 
   writeText(dir / "short.csv", "time,a,b\n0,1,2\n0.1,2\n");
-  const std::string e3 = errorOf([&] { config::readCsvText((dir / "short.csv").string()); });
+  const std::string e3 = test::errorOf([&] { config::readCsvText((dir / "short.csv").string()); });
   EXPECT_NE(e3.find("short.csv:3: 2 cells where the header has 3"), std::string::npos) << e3;
 
   writeText(dir / "twice.csv", "time,a,a\n0,1,2\n");
-  EXPECT_NE(errorOf([&] { config::readCsvText((dir / "twice.csv").string()); }).find("'a': column given twice"),
+  EXPECT_NE(test::errorOf([&] { config::readCsvText((dir / "twice.csv").string()); }).find("'a': column given twice"),
             std::string::npos);
 }
 
@@ -236,11 +226,11 @@ TEST(FuzzFindings, AListOrAMapAsAYamlKeyIsAnErrorNamingTheLine) {
   const Model model = loadRobot("humanoid32");
   // fuzz_problem: "{normal: 0,[ 0, 1], offset: 0}" made [0, 1] a key of the plane.
   writeText(dir / "p.yaml", "robot: humanoid32\nenvironment:\n  planes: [{normal: [0, 0, 1], [0, 1]: x}]\n");
-  const std::string e1 = errorOf([&] { readProblem((dir / "p.yaml").string(), model); });
+  const std::string e1 = test::errorOf([&] { readProblem((dir / "p.yaml").string(), model); });
   EXPECT_NE(e1.find("p.yaml:3: 'environment.planes': a key must be a name"), std::string::npos) << e1;
   // fuzz_identify: "? [a, b]" as a parameter's name.
   writeText(dir / "ident.yaml", "parameters:\n  ? [a, b]\n  : {lower: 1, upper: 2}\n");
-  const std::string e2 = errorOf([&] { readIdentifyConfig((dir / "ident.yaml").string(), model); });
+  const std::string e2 = test::errorOf([&] { readIdentifyConfig((dir / "ident.yaml").string(), model); });
   EXPECT_NE(e2.find("ident.yaml:2: 'parameters': a key must be a name"), std::string::npos) << e2;
 }
 
@@ -257,7 +247,7 @@ TEST(FuzzFindings, ACheckpointMissingAKeyIsAnErrorNamingTheFile) {
   o.seed = j.at("seed").get<unsigned long long>();
   o.population = j.at("population").get<int>();
   o.budget_rollouts = j.at("rollouts").get<long>() + 8;
-  const std::string e = errorOf([&] {
+  const std::string e = test::errorOf([&] {
     minimize(j.at("dim").get<int>(), [](const std::vector<VecX>& x, std::vector<Evaluation>& out) { out.assign(x.size(), {}); }, o);
   });
   EXPECT_NE(e.find("checkpoint.json: unreadable checkpoint"), std::string::npos) << e;

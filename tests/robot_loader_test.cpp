@@ -151,15 +151,6 @@ std::string writeTemp(const std::string& name, const std::string& text) {
   return p.string();
 }
 
-std::string errorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
-
 // --- tests --------------------------------------------------------------------------------------
 
 TEST(RobotLoader, BundledRobotsMatchIndependentCount) {
@@ -277,7 +268,7 @@ TEST(RobotLoader, PackagePathsResolveFromRosPackagePath) {
   fs::remove(root / "talos_data");
   fs::create_directory_symlink(shared + "/talos", root / "talos_data");
   const std::string urdf = shared + "/talos/urdf/talos_reduced.urdf";
-  EXPECT_NE(errorOf([&] { loadRobot(urdf); }).find("unknown package"), std::string::npos);
+  EXPECT_NE(test::errorOf([&] { loadRobot(urdf); }).find("unknown package"), std::string::npos);
   ::setenv("ROS_PACKAGE_PATH", ("/nonexistent:" + root.string()).c_str(), 1);
   EXPECT_NO_THROW(loadRobot(urdf));
   ::unsetenv("ROS_PACKAGE_PATH");
@@ -302,11 +293,11 @@ TEST(RobotLoader, MimicJointsAreKeptAndLinked) {
 
 TEST(RobotLoader, BadInputGivesErrorsWithFileAndLine) {
   const std::string broken = writeTemp("broken.urdf", "<robot name=\"x\">\n  <link name=\"a\">\n</robot>\n");
-  std::string e = errorOf([&] { loadRobot(broken); });
+  std::string e = test::errorOf([&] { loadRobot(broken); });
   EXPECT_NE(e.find(broken + ":"), std::string::npos) << e;
   EXPECT_NE(e.find("malformed XML"), std::string::npos) << e;
 
-  e = errorOf([&] { loadRobot("/nonexistent/robot.urdf"); });
+  e = test::errorOf([&] { loadRobot("/nonexistent/robot.urdf"); });
   EXPECT_NE(e.find("/nonexistent/robot.urdf"), std::string::npos) << e;
   EXPECT_NE(e.find("cannot open"), std::string::npos) << e;
 
@@ -316,7 +307,7 @@ TEST(RobotLoader, BadInputGivesErrorsWithFileAndLine) {
   <joint name="ab" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>
     <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
 </robot>)");
-  e = errorOf([&] { loadRobot(massless); });
+  e = test::errorOf([&] { loadRobot(massless); });
   EXPECT_NE(e.find(massless + ":4"), std::string::npos) << e;
   EXPECT_NE(e.find("moves no mass"), std::string::npos) << e;
 
@@ -325,7 +316,7 @@ TEST(RobotLoader, BadInputGivesErrorsWithFileAndLine) {
     <collision><geometry><mesh filename="does_not_exist.stl"/></geometry></collision>
     <visual><geometry><mesh filename="also_missing.stl"/></geometry></visual></link>
 </robot>)");
-  e = errorOf([&] { loadRobot(missing_mesh); });
+  e = test::errorOf([&] { loadRobot(missing_mesh); });
   EXPECT_NE(e.find(missing_mesh + ":3"), std::string::npos) << e;
   EXPECT_NE(e.find("does_not_exist.stl"), std::string::npos) << e;
   LoadOptions waive;
@@ -344,32 +335,32 @@ TEST(RobotLoader, OverlayErrorsNameFileLineAndKey) {
   auto overlay = [&](const std::string& body) { return writeTemp("ov.yaml", "urdf: ov.urdf\n" + body); };
 
   std::string f = overlay("joints:\n  default: {kp: 10, kdd: 1}\n");
-  std::string e = errorOf([&] { loadRobot(f); });
+  std::string e = test::errorOf([&] { loadRobot(f); });
   EXPECT_NE(e.find(f + ":3"), std::string::npos) << e;
   EXPECT_NE(e.find("joints.default.kdd"), std::string::npos) << e;
   EXPECT_NE(e.find("unknown key"), std::string::npos) << e;
 
   f = overlay("geometry:\n  spacing: fast\n");
-  e = errorOf([&] { loadRobot(f); });
+  e = test::errorOf([&] { loadRobot(f); });
   EXPECT_NE(e.find(f + ":3"), std::string::npos) << e;
   EXPECT_NE(e.find("geometry.spacing"), std::string::npos) << e;
 
   f = overlay("joints:\n  \"knee*\": {kp: 1}\n");
-  e = errorOf([&] { loadRobot(f); });
+  e = test::errorOf([&] { loadRobot(f); });
   EXPECT_NE(e.find(f + ":3"), std::string::npos) << e;
   EXPECT_NE(e.find("matches no moving joint"), std::string::npos) << e;
 
   f = overlay("postures:\n  stand:\n    j1: 2.0\n");
-  e = errorOf([&] { loadRobot(f); });
+  e = test::errorOf([&] { loadRobot(f); });
   EXPECT_NE(e.find(f + ":4"), std::string::npos) << e;
   EXPECT_NE(e.find("outside the joint's limits"), std::string::npos) << e;
 
   f = overlay("feet: {left: a, right: nope}\n");
-  e = errorOf([&] { loadRobot(f); });
+  e = test::errorOf([&] { loadRobot(f); });
   EXPECT_NE(e.find("feet.right"), std::string::npos) << e;
 
   f = overlay("joints: [1, 2\n");
-  e = errorOf([&] { loadRobot(f); });
+  e = test::errorOf([&] { loadRobot(f); });
   EXPECT_NE(e.find("YAML syntax error"), std::string::npos) << e;
 
   // A good overlay applies: defaults first, then patterns.

@@ -17,6 +17,8 @@
 
 #include <gtest/gtest.h>
 
+#include "simplan/error.hpp"
+
 namespace simplan::test {
 
 namespace {
@@ -157,6 +159,15 @@ ResumedRun planWholeAndKilledThenResumed(const std::string& problem, const std::
   if (a) out.whole = nlohmann::json::parse(a);
   if (b) out.resumed = nlohmann::json::parse(b);
   return out;
+}
+
+std::string errorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const simplan::Error& e) {
+    return e.what();
+  }
+  return "";
 }
 
 }  // namespace simplan::test

@@ -1,6 +1,7 @@
 #pragma once
 // Shared test helpers: where the test data lives, random states, running the CLI.
 #include <filesystem>
+#include <functional>
 #include <random>
 #include <string>
 #include <vector>
@@ -49,6 +50,9 @@ ResumedRun planWholeAndKilledThenResumed(const std::string& problem, const std::
 
 // Max |a - b| / max(|b|, floor) over entries.
 double maxRelativeError(const VecX& a, const VecX& b, double floor = 1.0);
+
+// The message of the simplan::Error that f throws, or "" when it throws none.
+std::string errorOf(const std::function<void()>& f);
 
 // A fresh, empty folder TMP/simplan_<suite>_<pid>/<name> for one test's files.
 std::filesystem::path freshTempDir(const std::string& suite, const std::string& name);
