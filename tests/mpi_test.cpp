@@ -32,7 +32,10 @@ std::string whyNoMpi() {
 }
 
 // Root is refused by Open MPI without --allow-run-as-root; two ranks on fewer cores need --oversubscribe.
-const std::string kMpirun = "mpirun -np 2 --oversubscribe --allow-run-as-root ";
+// Under AddressSanitizer (SANITIZE=1 scripts/test), LeakSanitizer reports Open MPI's own allocations
+// at MPI_Finalize from plugins already unloaded ("<unknown module>"), which no suppression can name;
+// memory errors are still caught.
+const std::string kMpirun = "ASAN_OPTIONS=detect_leaks=0 mpirun -np 2 --oversubscribe --allow-run-as-root ";
 
 // The small knee problem of search_test.cpp, with a population that two ranks share unevenly.
 std::string smallProblem(const fs::path& dir) {

@@ -8,6 +8,9 @@ src=$(cd "$1" && pwd) build=$(cd "$2" && pwd)
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 cd "$src"
+# The MPI step under AddressSanitizer: LeakSanitizer cannot name Open MPI's unloaded plugins' memory
+# (tests/mpi_test.cpp); other sanitizer reports still fail the run.
+export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=0}
 SIMPLAN="$build/simplan" SIMPLAN_BENCH_DYNAMICS="$build/bench/bench_dynamics" bench/run_all --smoke --out "$out/run"
 
 sections=$(grep -o '<!-- bench:[a-z_]* begin -->' "$out/run/benchmarks.md" | sed -E 's/<!-- bench:([a-z_]*) begin -->/\1/')
