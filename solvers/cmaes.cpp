@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <numeric>
 
+#include "simplan/search.hpp"
 #include "solvers/algorithm.hpp"
 
 namespace simplan::solvers {
@@ -145,7 +146,7 @@ class Cmaes final : public Algorithm {
 }  // namespace
 
 std::unique_ptr<Algorithm> makeCmaes(int dim, int population, std::vector<VecX> initial) {
-  return std::make_unique<Cmaes>(dim, population > 0 ? population : 64, std::move(initial));
+  return std::make_unique<Cmaes>(dim, population > 0 ? population : defaultPopulation("cmaes"), std::move(initial));
 }
 
 }  // namespace simplan::solvers

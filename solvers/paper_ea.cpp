@@ -22,6 +22,7 @@
 #include <limits>
 #include <numeric>
 
+#include "simplan/search.hpp"
 #include "solvers/algorithm.hpp"
 
 namespace simplan::solvers {
@@ -165,7 +166,7 @@ class PaperEA final : public Algorithm {
 }  // namespace
 
 std::unique_ptr<Algorithm> makePaperEA(int dim, int population, std::vector<VecX> initial) {
-  return std::make_unique<PaperEA>(dim, population > 0 ? population : 1024, std::move(initial));
+  return std::make_unique<PaperEA>(dim, population > 0 ? population : defaultPopulation("paper-ea"), std::move(initial));
 }
 
 }  // namespace simplan::solvers

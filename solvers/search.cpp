@@ -322,7 +322,7 @@ SearchSummary runNlopt(Driver& d, const std::string& name) {
   o.set_lower_bounds(std::vector<double>(d.dim, 0.0));
   o.set_upper_bounds(std::vector<double>(d.dim, 1.0));
   if (d.opt.population > 0) o.set_population(static_cast<unsigned>(d.opt.population));
-  const size_t gen_size = d.opt.population > 0 ? d.opt.population : 64;  // evaluations per reported generation
+  const size_t gen_size = d.opt.population > 0 ? d.opt.population : defaultPopulation(d.opt.algorithm);
 
   std::vector<double> replay;
   if (const json j = d.resumeState(); !j.is_null()) {
@@ -406,6 +406,8 @@ SearchSummary runNlopt(Driver& d, const std::string& name) {
 }
 
 }  // namespace
+
+int defaultPopulation(const std::string& algorithm) { return algorithm == "paper-ea" ? 1024 : 64; }
 
 std::string SearchOptions::validate() const {
   if (population < 0) return "population must not be negative";

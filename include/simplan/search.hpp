@@ -100,4 +100,8 @@ SearchSummary minimize(int dim, const BatchFunction& f, const SearchOptions& opt
 // The algorithms `minimize` knows, for help texts.
 std::vector<std::string> searchAlgorithms();
 
+// Points per generation when SearchOptions::population is 0: paper-ea 1024, cmaes 64; NLopt asks one
+// point at a time, and its generations are reported every 64.
+int defaultPopulation(const std::string& algorithm);
+
 }  // namespace simplan

@@ -239,7 +239,7 @@ MemoryEstimate estimateMemory(const MotionObjective& obj, const PlanOptions& opt
   e.worlds = rs.enabled() ? rs.scenarios : 1;
   e.threads = options.threads > 0 ? options.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const int pop = options.search.population;
-  e.population = pop > 0 ? pop : options.search.algorithm == "cmaes" ? 64 : 1024;
+  e.population = pop > 0 ? pop : defaultPopulation(options.search.algorithm);
   const double coordinate = 8.0, vector_overhead = 48.0;
   const double gene = obj.dim() * coordinate + vector_overhead;
   e.genes_bytes = e.population * (kGeneCopies * gene + kCheckpointBytesPerCoordinate * obj.dim() +
