@@ -130,7 +130,11 @@ class Cmaes final : public Algorithm {
   }
 
   void decompose() {
-    C_ = 0.5 * (C_ + C_.transpose());
+    // Evaluated into a temporary: in place, C_(i, j) would read a C_(j, i) already overwritten (Eigen's
+    // transpose aliasing), leaving C_ slightly asymmetric, and a resumed run, which symmetrizes the
+    // saved C_ once more, would leave the uninterrupted run's path.
+    const MatX symmetric = 0.5 * (C_ + C_.transpose());
+    C_ = symmetric;
     Eigen::SelfAdjointEigenSolver<MatX> es(C_);
     B_ = es.eigenvectors();
     D_ = es.eigenvalues().cwiseMax(1e-300).cwiseSqrt();
