@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "simplan/dynamics.hpp"
+#include "simplan/recording.hpp"
 #include "simplan/robot_loader.hpp"
 #include "test_util.hpp"
 
@@ -188,6 +189,40 @@ TEST(Cli, APopulationThatCannotFitIsRefusedWithTheEstimate) {
   const auto ok = test::run(kBin + " plan " + small + " --out " + out.string() + " --no-robustness --no-pictures --quiet");
   EXPECT_EQ(ok.exit_code, 0) << ok.output;
   fs::remove_all(out);
+}
+
+// A recording is sized before it is simulated: its estimate bounds the file a short run writes, and
+// one that cannot fit the disk, or memory, is refused naming the option, with nothing written.
+TEST(Cli, ARecordingThatCannotFitIsRefusedBeforeItRuns) {
+  const fs::path out = fs::temp_directory_path() / ("simplan_cli_rec_" + std::to_string(::getpid()));
+  const auto ok = test::run(kBin + " sim humanoid32 --hold --duration 0.2 --out " + out.string());
+  ASSERT_EQ(ok.exit_code, 0) << ok.output;
+  const double written = double(fs::file_size(out / "trajectory.csv"));
+  const RecordingCost cost = recordingCost(loadRobot("humanoid32"), 200);
+  EXPECT_LE(written, cost.disk_bytes);
+  EXPECT_GE(written, 0.3 * cost.disk_bytes) << "the estimate is far above what is written";
+  fs::remove_all(out);
+
+  // A year at every step: more than any disk holds.
+  const auto r = test::run(kBin + " sim humanoid32 --hold --duration 3.2e7 --out " + out.string());
+  expectOneLineError(r, "'--record-every': recording 32000000000 rows needs up to");
+  EXPECT_NE(r.output.find("GiB on disk"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out / "trajectory.csv"));
+
+  // What fits the disk but not memory (where this machine's disk has room for such a case).
+  std::ifstream meminfo("/proc/meminfo");
+  std::string key, unit;
+  double kib = 0, available = 0;
+  while (meminfo >> key >> kib >> unit)
+    if (key == "MemAvailable:") available = kib * 1024;
+  const RecordingCost per_row = recordingCost(loadRobot("humanoid32"), 1);
+  const long rows = static_cast<long>(available / per_row.memory_bytes) + 1;
+  if (available <= 0 || double(fs::space(fs::temp_directory_path()).available) < 1.5 * rows * per_row.disk_bytes)
+    GTEST_SKIP() << "this disk is too small to separate the memory check from the disk check";
+  const auto m = test::run(kBin + " sim humanoid32 --hold --duration " + std::to_string(rows * 0.001) + " --out " +
+                           out.string());
+  expectOneLineError(m, "'--record-every': recording ");
+  EXPECT_NE(m.output.find("GiB of memory; this machine has"), std::string::npos) << m.output;
 }
 
 }  // namespace

@@ -27,6 +27,14 @@ class Recording {
   size_t rows_ = 0, cols_ = 0;
 };
 
+// Upper bounds of what a recording of `rows` rows of `model` costs: in memory its values and, while
+// write() runs, their text; on disk the file (the shortest text that reads back to a double has at
+// most 24 characters, plus its comma).
+struct RecordingCost {
+  double memory_bytes = 0, disk_bytes = 0;
+};
+RecordingCost recordingCost(const Model& model, long rows);
+
 // Writes `text` to `path` through a temporary file and a rename.
 void writeFileAtomically(const std::string& path, const std::string& text);
 

@@ -2,6 +2,7 @@
 // write the trajectory CSV.
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -9,6 +10,7 @@
 #include "cli/commands.hpp"
 #include "config/csv_reader.hpp"
 #include "simplan/error.hpp"
+#include "simplan/planner.hpp"
 #include "simplan/recording.hpp"
 #include "simplan/simulator.hpp"
 
@@ -65,6 +67,32 @@ struct TargetTrajectory {
   }
 };
 
+// Refuses a recording that would not fit in memory or on the disk that holds `out`, before
+// simulating for minutes and then failing to write it (a --duration of a day at every step).
+void checkRecordingFits(const Model& m, long rows, const std::string& out) {
+  const RecordingCost cost = recordingCost(m, rows);
+  const auto gib = [](double bytes) { return bytes / 1073741824.0; };
+  char msg[320];
+  std::filesystem::path dir = std::filesystem::absolute(out);
+  while (!dir.empty() && !std::filesystem::exists(dir) && dir != dir.parent_path()) dir = dir.parent_path();
+  std::error_code ec;
+  const std::filesystem::space_info space = std::filesystem::space(dir, ec);
+  if (!ec && cost.disk_bytes > double(space.available)) {
+    std::snprintf(msg, sizeof msg,
+                  "recording %ld rows needs up to %.1f GiB on disk; %s has %.1f GiB free (raise --record-every or "
+                  "shorten --duration)",
+                  rows, gib(cost.disk_bytes), dir.string().c_str(), gib(double(space.available)));
+    throw Error("", 0, "--record-every", msg);
+  }
+  if (const double available = availableMemoryBytes(); available > 0 && cost.memory_bytes > 0.8 * available) {
+    std::snprintf(msg, sizeof msg,
+                  "recording %ld rows needs up to %.1f GiB of memory; this machine has %.1f GiB available (raise "
+                  "--record-every or shorten --duration)",
+                  rows, gib(cost.memory_bytes), gib(available));
+    throw Error("", 0, "--record-every", msg);
+  }
+}
+
 }  // namespace
 
 int runSim(const SimArgs& args) {
@@ -87,12 +115,13 @@ int runSim(const SimArgs& args) {
 
   TargetTrajectory traj;
   if (!args.trajectory.empty()) traj = TargetTrajectory::read(args.trajectory, model, joints);
+  const long n = std::lround(args.duration / opt.dt);
+  checkRecordingFits(model, (n + args.record_every - 1) / args.record_every, args.out);
 
   SimData d(sim);
   reset(sim, d, q, VecX::Zero(model.nv));
   Recording rec(model);
   VecX target = joints, q_before, v_before;
-  const long n = std::lround(args.duration / opt.dt);
   const auto t0 = std::chrono::steady_clock::now();
   for (long k = 0; k < n; ++k) {
     const double time = d.time;

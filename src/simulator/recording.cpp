@@ -1,5 +1,6 @@
 #include "simplan/recording.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cstdio>
 #include <filesystem>
@@ -43,6 +44,13 @@ void Recording::add(double time, const VecX& q_desired, const VecX& q, const Vec
   for (int c : {s.touching, s.sticking, s.sliding, s.env_collisions, s.self_collisions, s.clamped})
     data_.push_back(c);
   ++rows_;
+}
+
+RecordingCost recordingCost(const Model& model, long rows) {
+  const double values = double(Recording(model).header().size()) * double(std::max(0L, rows));
+  constexpr double kTextPerValue = 25;  // up to 24 characters and a comma
+  constexpr double kGrowth = 2;       // the vector of values doubles as it grows
+  return {values * (kGrowth * sizeof(double) + kTextPerValue), values * kTextPerValue};
 }
 
 void writeFileAtomically(const std::string& path, const std::string& text) {
