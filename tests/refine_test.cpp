@@ -64,7 +64,10 @@ TEST(SmoothRollout, FiniteDifferencesAgreeAcrossStepSizes) {
   for (int k : {knee, obj.dim() - 1}) {
     VecX e = VecX::Zero(obj.dim());
     e[k] = 1;
-    const double h = 4e-3;
+    // t_m moves the rollout's end by whole 1 ms steps, and one step more or less changes the score by
+    // about 1e-2: its differences must span many steps. With h = 0.1 of t_m's 0.4 s range, h / 4 is
+    // 10 ms, where that costs 4% of the derivative; the knee's steps can be small.
+    const double h = k == obj.dim() - 1 ? 0.1 : 4e-3;
     const VecX d1 = (f(g + h * e) - f(g - h * e)) / (2 * h);
     const VecX d2 = (f(g + h / 4 * e) - f(g - h / 4 * e)) / (h / 2);
     // The score's derivative is stable across step sizes; the constraints' end-of-motion terms are

@@ -99,7 +99,7 @@ std::string conclusion(const Table& contact) {
   char tail[96] = "";
   if (visible_from && diverged_from)
     std::snprintf(tail, sizeof tail, " (diverging from %g s)", diverged_from);
-  char vis[160];
+  char vis[256];  // room for the longest tail
   if (visible_from)
     std::snprintf(vis, sizeof vis, "from dt = %g s some joint or the root attitude is more than %.2g rad off at some instant%s",
                   visible_from, kVisibleMax, tail);
