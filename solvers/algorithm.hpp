@@ -62,6 +62,11 @@ class Algorithm {
     (void)why;
     return false;
   }
+  // The points it keeps with their values (paper-ea: its population), to be scored again when the
+  // objective changes (a curriculum's next level); rescore() gets their new values in that order.
+  // An algorithm that keeps no values (CMA-ES) holds none and only forgets its stall history.
+  virtual std::vector<VecX> held() const { return {}; }
+  virtual void rescore(const std::vector<double>& f) { (void)f; }
   virtual nlohmann::json save() const = 0;
   virtual void load(const nlohmann::json& state) = 0;
 };

@@ -6,6 +6,7 @@
 #include <Eigen/Eigenvalues>
 
 #include <algorithm>
+#include <limits>
 #include <numeric>
 
 #include "simplan/search.hpp"
@@ -84,6 +85,11 @@ class Cmaes final : public Algorithm {
       for (int d = 0; d < n_; ++d) m0[d] = rng.uniform();
       start(rng, 2 * lambda_, m0);
     }
+  }
+
+  void rescore(const std::vector<double>&) override {
+    run_best_ = std::numeric_limits<double>::infinity();
+    stall_ = 0;
   }
 
   nlohmann::json save() const override {

@@ -115,6 +115,16 @@ class PaperEA final : public Algorithm {
     }
   }
 
+  std::vector<VecX> held() const override { return pop_; }
+
+  void rescore(const std::vector<double>& f) override {
+    if (f.size() != pop_.size()) return;
+    f_ = f;
+    sortPopulation();
+    run_best_ = f_.empty() ? std::numeric_limits<double>::infinity() : f_[0];
+    stall_ = 0;
+  }
+
   nlohmann::json save() const override {
     nlohmann::json j;
     j["population"] = population_;

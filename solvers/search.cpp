@@ -68,7 +68,8 @@ double median(std::vector<double> v) {
 
 json recordToJson(const GenerationRecord& r) {
   return {r.generation, r.rollouts, r.best, r.generation_best, r.generation_median, r.generation_feasible, r.seconds,
-          r.rollouts_per_second, r.genes, r.generation_rollouts, r.generation_diverged[0], r.generation_diverged[1]};
+          r.rollouts_per_second, r.genes, r.generation_rollouts, r.generation_diverged[0], r.generation_diverged[1],
+          r.level};
 }
 
 GenerationRecord recordFromJson(const json& j) {
@@ -83,6 +84,7 @@ GenerationRecord recordFromJson(const json& j) {
   r.rollouts_per_second = j.at(7).get<double>();
   if (j.size() > 9) r.genes = j.at(8).get<int>(), r.generation_rollouts = j.at(9).get<long>();
   if (j.size() > 11) r.generation_diverged = {j.at(10).get<int>(), j.at(11).get<int>()};
+  if (j.size() > 12) r.level = j.at(12).get<int>();
   return r;
 }
 
@@ -146,7 +148,8 @@ struct Driver {
       }
       if (out[i].feasible) {
         ++rec.generation_feasible;
-        if (s.first_feasible_rollouts < 0) {
+        // Feasible at the curriculum's top level: the objective the run is for.
+        if (s.first_feasible_rollouts < 0 && s.level + 1 >= opt.levels) {
           s.first_feasible_rollouts = s.rollouts;
           s.first_feasible_seconds = elapsed();
         }
@@ -188,6 +191,32 @@ struct Driver {
     s.wall_seconds = elapsed();
   }
 
+  // The curriculum's next level: the caller's function moves up, the algorithm's points are scored
+  // there (one generation, `rec`, when it holds any), and the best and the elite start over. The level
+  // stays where it is when the budget cannot pay for that generation: the run stops anyway.
+  // Returns whether `rec` was scored.
+  bool raiseLevel(solvers::Algorithm& algo, GenerationRecord& rec) {
+    const std::vector<VecX> held = algo.held();
+    if (!budgetStop().empty() || (!held.empty() && allowed(held.size()) < held.size())) return false;
+    ++s.level;
+    if (opt.on_level) opt.on_level(s.level);
+    s.best = std::numeric_limits<double>::infinity();
+    s.best_feasible = false;
+    s.elite.clear();
+    stall_best = std::numeric_limits<double>::infinity();
+    stall = 0;
+    rec = GenerationRecord{};
+    rec.level = s.level;
+    std::vector<double> values;
+    if (!held.empty()) {
+      const auto t0 = Clock::now();
+      values = evaluate(held, rec);
+      endGeneration(rec, values, std::chrono::duration<double>(Clock::now() - t0).count());
+    }
+    algo.rescore(values);
+    return !held.empty();
+  }
+
   json save() const {
     json j;
     j["format"] = kFormat;
@@ -199,6 +228,7 @@ struct Driver {
     j["rollouts"] = s.rollouts;
     j["evaluations"] = s.evaluations;
     j["diverged"] = s.diverged;
+    j["level"] = s.level;
     j["seconds"] = elapsed();
     j["best"] = solvers::jsonNumber(s.best);
     j["best_x"] = solvers::toJson(s.best_x);
@@ -237,6 +267,8 @@ struct Driver {
     s.rollouts = j.at("rollouts").get<long>();
     s.evaluations = j.value("evaluations", s.rollouts);
     if (j.contains("diverged")) s.diverged = j.at("diverged").get<std::array<long, 2>>();
+    s.level = j.value("level", 0);
+    if (s.level >= opt.levels) mismatch("level");
     seconds_before = j.at("seconds").get<double>();
     s.best = solvers::numberFromJson(j.at("best"));
     s.best_x = solvers::vecFromJson(j.at("best_x"));
@@ -279,6 +311,7 @@ SearchSummary runAskTell(Driver& d, std::unique_ptr<solvers::Algorithm> algo) {
       throw Error(d.opt.checkpoint, 0, "state", std::string("unreadable checkpoint: ") + e.what());
     }
   }
+  if (d.opt.on_level) d.opt.on_level(d.s.level);
   for (;;) {
     if (std::string why = d.budgetStop(); !why.empty()) {
       d.s.stop_reason = why;
@@ -293,6 +326,7 @@ SearchSummary runAskTell(Driver& d, std::unique_ptr<solvers::Algorithm> algo) {
     const bool cut = n < x.size();
     x.resize(n);
     GenerationRecord rec;
+    rec.level = d.s.level;
     const auto t0 = Clock::now();
     const std::vector<double> values = d.evaluate(x, rec);
     d.endGeneration(rec, values, std::chrono::duration<double>(Clock::now() - t0).count());
@@ -303,11 +337,18 @@ SearchSummary runAskTell(Driver& d, std::unique_ptr<solvers::Algorithm> algo) {
       break;
     }
     algo->tell(x, values, rng);
+    const VecX best_x = d.s.best_x;
+    GenerationRecord rescored;
+    const bool rescore_scored =
+        rec.generation_feasible > 0 && d.s.level + 1 < d.opt.levels && d.raiseLevel(*algo, rescored);
     json j = d.save();
     j["rng"] = rng.save();
     j["state"] = algo->save();
     d.checkpoint(j);
-    if (d.opt.on_generation) d.opt.on_generation(rec, d.s.best_x);
+    if (d.opt.on_generation) {
+      d.opt.on_generation(rec, best_x);
+      if (rescore_scored) d.opt.on_generation(rescored, d.s.best_x);
+    }
   }
   d.s.wall_seconds = d.elapsed();
   return d.s;
@@ -415,6 +456,8 @@ std::string SearchOptions::validate() const {
   if (budget_seconds < 0) return "budget_seconds must not be negative";
   if (stagnation_generations < 0) return "stagnation_generations must not be negative";
   if (resume && checkpoint.empty()) return "resume needs a checkpoint file";
+  if (levels < 1) return "levels must be at least 1";
+  if (levels > 1 && algorithm.rfind("nlopt:", 0) == 0) return "NLopt cannot score its state again: levels must be 1";
   return "";
 }
 

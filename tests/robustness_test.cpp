@@ -41,8 +41,10 @@ search: )" << search << "\n"
   return path;
 }
 
+// Every world from the first generation on (the curriculum has its own test).
 const char* kEnsemble = R"(robustness:
   scenarios: 4
+  curriculum: false
   link_groups: {trunk: [pelvis, chest]}
   joint_groups: {legs: ["*_hip_?", "*_knee_p", "*_ankle_?"]}
   perturb:
@@ -529,6 +531,49 @@ TEST(RobustPlan, SameResultOnOneAndTwoThreadsAndItsEnsembleInResult) {
   EXPECT_EQ(j["ensemble"]["worlds"], 4);
   EXPECT_EQ(j["ensemble"]["per_world"].size(), 4u);
   EXPECT_DOUBLE_EQ(j["ensemble"]["objective"].get<double>(), two.robust.f);
+}
+
+// The curriculum on a motion the nominal robot can do from the first generation (stand, bend the
+// knees, stand): the search climbs from 1 world to 2 and 4, each step right after a generation with a
+// feasible gene, on one thread as on two; its best is then a score over all 4 worlds.
+TEST(RobustPlan, CurriculumClimbsToEveryWorldTheSameOnOneAndTwoThreads) {
+  const fs::path dir = tempDir("curriculum");
+  const Model m = loadRobot(kHumanoid, {});
+  std::string ensemble = kEnsemble;
+  ensemble.replace(ensemble.find("  curriculum: false\n"), 20, "");
+  const std::string path = (dir / "p.yaml").string();
+  std::ofstream(path) << "robot: " << kHumanoid << R"(
+start: {posture: stand, settle_time: 0.2}
+goal: {posture: stand, root: {position: [-0.004, 0, 0.923]}}
+search_space: {symmetric: true, duration: [1.0, 1.4], settle_time: 0.3}
+search: {population: 24, budget_rollouts: 400, seed: 3}
+)" << ensemble;
+  const Problem p = readProblem(path, m);
+  const MotionObjective obj(m, p);
+  PlanOptions o;
+  o.search = searchOptionsOf(p);
+  o.progress = false;
+  o.threads = 1;
+  const PlanResult one = plan(obj, o);
+  o.threads = 2;
+  o.out_dir = (dir / "two").string();
+  const PlanResult two = plan(obj, o);
+  EXPECT_EQ(one.best_gene, two.best_gene);
+  EXPECT_EQ(one.search.rollouts, two.search.rollouts);
+  ASSERT_EQ(two.search.level, 2) << "levels of 1, 2 and 4 worlds";
+  const auto& h = two.search.history;
+  EXPECT_EQ(h.front().level, 0);
+  EXPECT_EQ(h.front().generation_rollouts, h.front().genes) << "level 0 is the nominal world alone";
+  for (size_t i = 1; i < h.size(); ++i)
+    if (h[i].level > h[i - 1].level) {
+      EXPECT_GT(h[i - 1].generation_feasible, 0) << "generation " << h[i].generation;
+    }
+  EXPECT_GT(h.back().generation_rollouts, h.back().genes) << "the top level meets more than one world";
+  // The search's best is the gene's score over all 4 worlds, as the plan scores it again.
+  EXPECT_DOUBLE_EQ(two.search.best, two.robust.f);
+  const auto j = nlohmann::json::parse(std::ifstream(dir / "two" / "result.json"));
+  EXPECT_EQ(j["ensemble"]["curriculum"]["worlds_per_level"], nlohmann::json::array({1, 2, 4}));
+  EXPECT_EQ(j["ensemble"]["curriculum"]["level_reached"], 2);
 }
 
 // kill -9 a robust run after some generations, --resume it, compare with an uninterrupted run; then

@@ -149,6 +149,87 @@ TEST(Search, ResumeRefusesACheckpointOfAnotherRun) {
   EXPECT_THROW(minimize(3, ellipsoid(3), o), Error);
 }
 
+// A curriculum of three levels: the ellipsoid lifted by 10 per level, with a smaller feasible
+// region at each (0.1, 0.01, 1e-3). The run must climb a level right after a generation that held a
+// feasible point, score its population again there, restart its best (the final best is a top-level
+// value), count only a top-level point as first feasible, and resume to the uninterrupted result.
+TEST(Search, CurriculumClimbsAfterAFeasibleGenerationAndResumes) {
+  for (const std::string alg : {"paper-ea", "cmaes"}) {
+    int level = -1;
+    std::vector<int> levels_seen;
+    const BatchFunction f = [&](const std::vector<VecX>& x, std::vector<Evaluation>& out) {
+      ellipsoid(5)(x, out);
+      for (Evaluation& e : out) {
+        const double base = e.f;
+        e.f = base + 10.0 * level;
+        e.feasible = base < 0.1 * std::pow(0.1, level);
+      }
+    };
+    SearchOptions o;
+    o.algorithm = alg;
+    o.population = 24;
+    o.stagnation_generations = 0;
+    o.budget_rollouts = 2400;
+    o.levels = 3;
+    o.on_level = [&](int l) {
+      level = l;
+      levels_seen.push_back(l);
+    };
+    const SearchSummary whole = minimize(5, f, o);
+    EXPECT_EQ(whole.level, 2) << alg;
+    EXPECT_EQ(levels_seen, (std::vector<int>{0, 1, 2})) << alg;
+    ASSERT_FALSE(whole.history.empty());
+    EXPECT_EQ(whole.history.front().level, 0);
+    for (size_t i = 1; i < whole.history.size(); ++i) {
+      const GenerationRecord &a = whole.history[i - 1], &b = whole.history[i];
+      ASSERT_GE(b.level, a.level) << alg;
+      if (b.level > a.level) {
+        EXPECT_EQ(b.level, a.level + 1) << alg;
+        EXPECT_GT(a.generation_feasible, 0) << alg << ": climbed after generation " << a.generation;
+        if (alg == "paper-ea") {
+          EXPECT_EQ(b.genes, 24) << "its whole population, scored again";
+        }
+      }
+    }
+    // The best is a value of the top level, and its own.
+    EXPECT_GE(whole.best, 20.0) << alg;
+    std::vector<Evaluation> again;
+    f({whole.best_x}, again);
+    EXPECT_EQ(again[0].f, whole.best) << alg;
+    ASSERT_GE(whole.first_feasible_rollouts, 0) << alg;
+    for (const GenerationRecord& r : whole.history)
+      if (r.rollouts >= whole.first_feasible_rollouts) {
+        EXPECT_EQ(r.level, 2) << alg << ": first feasible below the top level";
+        break;
+      }
+
+    // Stopped after the first climb, resumed to the same budget: the uninterrupted result.
+    long climbed_at = 0;
+    for (const GenerationRecord& r : whole.history)
+      if (r.level == 1) {
+        climbed_at = r.rollouts;
+        break;
+      }
+    ASSERT_GT(climbed_at, 0) << alg;
+    const fs::path dir = tempDir("curriculum_" + std::to_string(std::hash<std::string>{}(alg)));
+    o.checkpoint = (dir / "checkpoint.json").string();
+    o.budget_rollouts = climbed_at + 30;
+    const SearchSummary first = minimize(5, f, o);
+    EXPECT_GE(first.level, 1) << alg;
+    o.resume = true;
+    o.budget_rollouts = 2400;
+    const SearchSummary rest = minimize(5, f, o);
+    EXPECT_EQ(rest.best_x, whole.best_x) << alg;
+    EXPECT_EQ(rest.best, whole.best) << alg;
+    EXPECT_EQ(rest.level, whole.level) << alg;
+    ASSERT_EQ(rest.history.size(), whole.history.size()) << alg;
+    for (size_t i = 0; i < whole.history.size(); ++i) {
+      EXPECT_EQ(rest.history[i].best, whole.history[i].best) << alg << " generation " << i;
+      EXPECT_EQ(rest.history[i].level, whole.history[i].level) << alg << " generation " << i;
+    }
+  }
+}
+
 TEST(ThreadPool, RunsEveryIndexOnceAndRethrows) {
   for (int threads : {1, 2, 3}) {
     ThreadPool pool(threads);

@@ -50,6 +50,10 @@ class RobustObjective {
 // were feasible (rollouts = K).
 Evaluation combineWorlds(const RobustnessSettings& settings, int K, const std::vector<double>& f, int feasible);
 
+// The worlds scored at each level of the curriculum (RobustnessSettings::curriculum) of K worlds:
+// 1, 2, 4, ... below K, then K; {K} without a curriculum.
+std::vector<int> curriculumWorlds(const RobustnessSettings& settings, int K);
+
 // The seed of the problem's ensemble for a search seed (robustness.seed when set).
 unsigned long long ensembleSeed(const Problem& problem, unsigned long long search_seed);
 

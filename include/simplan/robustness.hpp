@@ -56,7 +56,11 @@ struct RobustnessSettings {
   // Racing (docs/robustness.md): the nominal scenario first for every gene of a generation, the
   // others only while a gene can still rank among the generation's best `racing_keep` fraction.
   bool racing = true;
-  double racing_keep = 0;          // 0: the algorithm's own (paper-ea's elite 0.3, CMA-ES's parents 0.5)
+  double racing_keep = 0;
+  // A curriculum of worlds: the search scores genes in world 0 alone until a gene is feasible there,
+  // then in 2, 4, 8 ... worlds, and in all K last, each step after a gene was feasible in the worlds
+  // before it (SearchOptions::levels). Without it every gene meets all K worlds from the start.
+  bool curriculum = true;          // 0: the algorithm's own (paper-ea's elite 0.3, CMA-ES's parents 0.5)
   // Planning asks every world to end within this fraction of the goal's soft limits (root position
   // and rotation), so that fresh worlds, which the plan never saw, still end within the limits
   // themselves: the objective has no gradient inside the soft limits, and a plan feasible on K worlds

@@ -44,6 +44,7 @@ struct GenerationRecord {
   int genes = 0;                   // evaluated in this generation
   long generation_rollouts = 0;    // their rollouts (more than genes when each is scored in several worlds)
   std::array<int, 2> generation_diverged{};  // their rollouts that diverged, by reason (Evaluation::diverged)
+  int level = 0;                   // of the curriculum (SearchOptions::levels) it was scored at
 };
 
 struct SearchOptions {
@@ -63,6 +64,15 @@ struct SearchOptions {
   // NLopt ignores them). Each in [0, 1]^dim.
   std::vector<VecX> initial;
   std::function<void(const GenerationRecord&, const VecX& best_x)> on_generation;
+  // A curriculum: the objective has `levels` levels, each harder than the one before (robust
+  // planning: more worlds). The run starts at level 0 and rises one level after a generation that
+  // held a feasible point. on_level(level) is called before the first batch at a level, so that the
+  // caller's function scores at that level. At a new level the algorithm's population is scored again
+  // (a generation of its own), and the best point and the elite start over: values of two levels do
+  // not compare. The level only depends on values, so threads, ranks and resume do not change it.
+  // paper-ea and cmaes; NLopt, which cannot score its state again, needs levels = 1.
+  int levels = 1;
+  std::function<void(int level)> on_level;
   // Returns "" when valid, else why not.
   std::string validate() const;
 };
@@ -82,6 +92,7 @@ struct SearchSummary {
   double first_feasible_seconds = -1;
   double wall_seconds = 0;   // over resumed runs too
   bool resumed = false;
+  int level = 0;             // the curriculum's level at the end (levels - 1 when it got to the top)
   std::vector<GenerationRecord> history;
   // The best points found that differ from each other by more than 0.02 in some coordinate (up to
   // kEliteSize, best first): the seeds of stage 2.

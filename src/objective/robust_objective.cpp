@@ -72,6 +72,14 @@ Evaluation combineWorlds(const RobustnessSettings& st, int K, const std::vector<
   return e;
 }
 
+std::vector<int> curriculumWorlds(const RobustnessSettings& st, int K) {
+  std::vector<int> worlds;
+  if (st.curriculum)
+    for (int k = 1; k < K; k *= 2) worlds.push_back(k);
+  worlds.push_back(K);
+  return worlds;
+}
+
 unsigned long long ensembleSeed(const Problem& p, unsigned long long search_seed) {
   return p.robustness.seed != 0 ? p.robustness.seed : search_seed;
 }

@@ -76,11 +76,12 @@ std::string historyCsv(const std::vector<GenerationRecord>& h) {
   std::ostringstream s;
   s << std::setprecision(17)
     << "generation,rollouts,seconds,best,generation_best,generation_median,generation_feasible,rollouts_per_second,genes,"
-       "generation_rollouts,diverged_nonfinite,diverged_contact_force\n";
+       "generation_rollouts,diverged_nonfinite,diverged_contact_force,level\n";
   for (const auto& r : h)
     s << r.generation << ',' << r.rollouts << ',' << r.seconds << ',' << r.best << ',' << r.generation_best << ','
       << r.generation_median << ',' << r.generation_feasible << ',' << r.rollouts_per_second << ',' << r.genes << ','
-      << r.generation_rollouts << ',' << r.generation_diverged[0] << ',' << r.generation_diverged[1] << '\n';
+      << r.generation_rollouts << ',' << r.generation_diverged[0] << ',' << r.generation_diverged[1] << ','
+      << r.level << '\n';
   return s.str();
 }
 
@@ -286,8 +287,14 @@ PlanResult plan(const MotionObjective& obj, const PlanOptions& options) {
     else local(x, out);
   };
   const RacingOptions racing = racingOptionsOf(robust.settings(), so.algorithm);
+  // The curriculum's levels (NLopt cannot score its state again, so it meets every world at once).
+  const std::vector<int> level_worlds =
+      so.algorithm.rfind("nlopt:", 0) == 0 ? std::vector<int>{robust.size()} : curriculumWorlds(robust.settings(), robust.size());
+  int worlds_now = level_worlds.back();
+  so.levels = static_cast<int>(level_worlds.size());
+  so.on_level = [&](int level) { worlds_now = level_worlds[level]; };
   const BatchFunction batch = [&](const std::vector<VecX>& x, std::vector<Evaluation>& out) {
-    evaluateBatch(robust, x, run, racing, out);
+    evaluateBatch(robust.settings(), worlds_now, [&](int i) { return robust.floor(x[i]); }, x, run, racing, out);
   };
 
   // The best gene's terms, for the progress line: evaluated again when the best changes (one rollout
@@ -318,7 +325,7 @@ PlanResult plan(const MotionObjective& obj, const PlanOptions& options) {
     char worlds[128] = "";
     if (robust.size() > 1)
       std::snprintf(worlds, sizeof worlds, "gen %4d  robust best %.4g over %d worlds, %.2f rollouts/gene | nominal ",
-                    rec.generation, rec.best, robust.size(), rec.genes > 0 ? double(rec.generation_rollouts) / rec.genes : 0.0);
+                    rec.generation, rec.best, level_worlds[rec.level], rec.genes > 0 ? double(rec.generation_rollouts) / rec.genes : 0.0);
     else
       std::snprintf(worlds, sizeof worlds, "gen %4d  best ", rec.generation);
     std::fprintf(stderr, "%s%s  | %d feasible of gen, %.0f rollouts/s, %ld rollouts, %.1f s, %s\n", worlds,
@@ -394,6 +401,7 @@ PlanResult plan(const MotionObjective& obj, const PlanOptions& options) {
                               {divergenceName(Divergence::ContactForce), s.diverged[1]}};
     j["rollouts_per_gene"] = s.evaluations > 0 ? double(s.rollouts) / s.evaluations : 0.0;
     j["ensemble"] = ensembleJson(robust, racing, result);
+    j["ensemble"]["curriculum"] = {{"worlds_per_level", level_worlds}, {"level_reached", s.level}};
     j["stage1"] = {{"objective", result.stage1_best.objective}, {"feasible", result.stage1_best.feasible}};
     if (result.stage2) j["stage2"] = stage2Json(*result.stage2);
     writeRunFolder(obj, options.out_dir, result.best_gene, j, &result.search.history);
