@@ -97,8 +97,10 @@ TEST(Mpi, TwoRanksGiveTheSameRobustResultAsOneProcess) {
   if (const std::string why = whyNoMpi(); !why.empty()) GTEST_SKIP() << why;
   const fs::path dir = tempDir("robust");
   const std::string problem = smallProblem(dir);
+  // Every world from the first generation on, so that a small budget spreads worlds across ranks.
   std::ofstream(problem, std::ios::app) << R"(robustness:
   scenarios: 4
+  curriculum: false
   joint_groups: {legs: ["*_hip_?", "*_knee_p", "*_ankle_?"]}
   perturb:
     contact.*.mu: {scale: [0.7, 1.3]}
