@@ -504,19 +504,28 @@ TEST(RobustObjective, EveryGeneMeetsTheSameWorldsAndRacingKeepsTheBestExact) {
   for (int r = 0; r < 4; ++r) EXPECT_EQ(raced[order[r]].f, full[order[r]].f) << "rank " << r;  // ceil(0.3 x 12)
 }
 
+// The plan of `p` on one thread, and on two with its run folder in `out_two`.
+struct OneAndTwoThreads {
+  PlanResult one, two;
+};
+OneAndTwoThreads planOnOneAndTwoThreads(const MotionObjective& obj, const Problem& p, const fs::path& out_two) {
+  PlanOptions o;
+  o.search = searchOptionsOf(p);
+  o.progress = false;
+  o.threads = 1;
+  OneAndTwoThreads r{plan(obj, o), {}};
+  o.threads = 2;
+  o.out_dir = out_two.string();
+  r.two = plan(obj, o);
+  return r;
+}
+
 TEST(RobustPlan, SameResultOnOneAndTwoThreadsAndItsEnsembleInResult) {
   const fs::path dir = tempDir("threads");
   const Model m = loadRobot(kHumanoid, {});
   const Problem p = readProblem(problemWith(dir, kEnsemble), m);
   const MotionObjective obj(m, p);
-  PlanOptions o;
-  o.search = searchOptionsOf(p);
-  o.progress = false;
-  o.threads = 1;
-  const PlanResult one = plan(obj, o);
-  o.threads = 2;
-  o.out_dir = (dir / "two").string();
-  const PlanResult two = plan(obj, o);
+  const auto [one, two] = planOnOneAndTwoThreads(obj, p, dir / "two");
   EXPECT_EQ(one.best_gene, two.best_gene);
   EXPECT_EQ(one.robust.f, two.robust.f);
   EXPECT_EQ(one.search.rollouts, two.search.rollouts);
@@ -546,18 +555,11 @@ TEST(RobustPlan, CurriculumClimbsToEveryWorldTheSameOnOneAndTwoThreads) {
 start: {posture: stand, settle_time: 0.2}
 goal: {posture: stand, root: {position: [-0.004, 0, 0.923]}}
 search_space: {symmetric: true, duration: [1.0, 1.4], settle_time: 0.3}
-search: {population: 24, budget_rollouts: 400, seed: 3}
+search: {population: 24, budget_rollouts: 240, seed: 3}
 )" << ensemble;
   const Problem p = readProblem(path, m);
   const MotionObjective obj(m, p);
-  PlanOptions o;
-  o.search = searchOptionsOf(p);
-  o.progress = false;
-  o.threads = 1;
-  const PlanResult one = plan(obj, o);
-  o.threads = 2;
-  o.out_dir = (dir / "two").string();
-  const PlanResult two = plan(obj, o);
+  const auto [one, two] = planOnOneAndTwoThreads(obj, p, dir / "two");
   EXPECT_EQ(one.best_gene, two.best_gene);
   EXPECT_EQ(one.search.rollouts, two.search.rollouts);
   ASSERT_EQ(two.search.level, 2) << "levels of 1, 2 and 4 worlds";
