@@ -21,6 +21,7 @@
 #include <algorithm>
 #include <limits>
 #include <numeric>
+#include <stdexcept>
 
 #include "simplan/search.hpp"
 #include "solvers/algorithm.hpp"
@@ -118,7 +119,7 @@ class PaperEA final : public Algorithm {
   std::vector<VecX> held() const override { return pop_; }
 
   void rescore(const std::vector<double>& f) override {
-    if (f.size() != pop_.size()) return;
+    if (f.size() != pop_.size()) throw std::logic_error("paper-ea: rescore needs one value per held point");
     f_ = f;
     sortPopulation();
     run_best_ = f_.empty() ? std::numeric_limits<double>::infinity() : f_[0];

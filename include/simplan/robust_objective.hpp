@@ -71,11 +71,12 @@ struct RacingOptions {
   double keep = 0.3;  // the fraction of a batch whose robust scores must be exact
 };
 
-// Robust scores of genes (out[i].rollouts: how many worlds gene i was rolled out in). A gene stopped
-// by racing gets the lower bound of its score, which ranks it below the batch's best `keep` fraction,
+// Robust scores of genes (out[i].rollouts: how many worlds gene i was rolled out in) over the
+// objective's first `worlds` worlds (0: all; a curriculum's level uses fewer). A gene stopped by
+// racing gets the lower bound of its score, which ranks it below the batch's best `keep` fraction,
 // and is infeasible.
 void evaluateBatch(const RobustObjective& objective, const std::vector<VecX>& genes, const TaskFunction& run,
-                   const RacingOptions& options, std::vector<Evaluation>& out);
+                   const RacingOptions& options, std::vector<Evaluation>& out, int worlds = 0);
 // The same for any K worlds: floor(i) bounds every world's objective of gene i from below.
 void evaluateBatch(const RobustnessSettings& settings, int K, const std::function<double(int gene)>& floor,
                    const std::vector<VecX>& genes, const TaskFunction& run, const RacingOptions& options,

@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <numeric>
+#include <stdexcept>
 
 #include "simplan/error.hpp"
 
@@ -85,8 +86,10 @@ unsigned long long ensembleSeed(const Problem& p, unsigned long long search_seed
 }
 
 void evaluateBatch(const RobustObjective& obj, const std::vector<VecX>& genes, const TaskFunction& run,
-                   const RacingOptions& options, std::vector<Evaluation>& out) {
-  evaluateBatch(obj.settings(), obj.size(), [&](int i) { return obj.floor(genes[i]); }, genes, run, options, out);
+                   const RacingOptions& options, std::vector<Evaluation>& out, int worlds) {
+  if (worlds < 0 || worlds > obj.size()) throw std::logic_error("evaluateBatch: more worlds than the objective has");
+  evaluateBatch(obj.settings(), worlds > 0 ? worlds : obj.size(), [&](int i) { return obj.floor(genes[i]); }, genes, run,
+                options, out);
 }
 
 void evaluateBatch(const RobustnessSettings& st, int K, const std::function<double(int)>& floor,

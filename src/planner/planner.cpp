@@ -294,7 +294,7 @@ PlanResult plan(const MotionObjective& obj, const PlanOptions& options) {
   so.levels = static_cast<int>(level_worlds.size());
   so.on_level = [&](int level) { worlds_now = level_worlds[level]; };
   const BatchFunction batch = [&](const std::vector<VecX>& x, std::vector<Evaluation>& out) {
-    evaluateBatch(robust.settings(), worlds_now, [&](int i) { return robust.floor(x[i]); }, x, run, racing, out);
+    evaluateBatch(robust, x, run, racing, out, worlds_now);
   };
 
   // The best gene's terms, for the progress line: evaluated again when the best changes (one rollout
