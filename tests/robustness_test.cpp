@@ -170,6 +170,48 @@ TEST(Scenarios, NominalFirstDrawsInRangeAndIndependentOfTheCount) {
   EXPECT_LT(carry, 31);
 }
 
+// A ramped scenario is its draw moved toward the nominal model: nothing at 0, everything at 1, and
+// in between each quantity by the fraction (geometrically for a log-uniform factor).
+TEST(Scenarios, ScaledScenarioMovesEveryDrawnQuantityTowardTheNominalModel) {
+  const fs::path dir = tempDir("scale");
+  const Model m = loadRobot(kHumanoid, {});
+  const Problem p = readProblem(problemWith(dir, kEnsemble), m);
+  const RobustnessSettings& st = p.robustness;
+  const VecX nominal = st.params.initial();
+  const auto drawn = drawScenarios(st, AnchorMode::Reset, 12, 5);
+  int latency_seen = 0;
+  for (int k = 1; k < 12; ++k) {
+    const Scenario& s = drawn[k];
+    const Scenario zero = scaleScenario(st, s, 0), one = scaleScenario(st, s, 1), half = scaleScenario(st, s, 0.5);
+    EXPECT_LT((zero.params - nominal).cwiseAbs().maxCoeff(), 1e-12) << k;
+    EXPECT_EQ(zero.start_pitch, 0);
+    EXPECT_EQ(zero.latency_steps, 0);
+    EXPECT_EQ(zero.vertex_jitter, 0);
+    EXPECT_LT((one.params - s.params).cwiseAbs().maxCoeff(), 1e-12) << k;
+    EXPECT_EQ(one.latency_steps, s.latency_steps);
+    EXPECT_EQ(one.vertex_jitter, s.vertex_jitter);
+    // The contact law and the start anchors are the world's, at any scale.
+    EXPECT_EQ(half.anchor, s.anchor);
+    EXPECT_EQ(half.carry_start_anchors, s.carry_start_anchors);
+    EXPECT_EQ(half.jitter_seed, s.jitter_seed);
+    EXPECT_DOUBLE_EQ(half.start_pitch, 0.5 * s.start_pitch);
+    EXPECT_EQ(half.latency_steps, static_cast<int>(std::floor(0.5 * s.latency_steps + 0.5)));
+    latency_seen += s.latency_steps > 0;
+    for (size_t q = 0; q < st.perturbations.size(); ++q) {
+      const Perturbation& pt = st.perturbations[q];
+      if (pt.target != Perturbation::Parameter) continue;
+      const double n = nominal[pt.param], x = s.params[pt.param], h = half.params[pt.param];
+      if (pt.distribution == Distribution::LogUniform) {
+        EXPECT_NEAR(h, std::sqrt(n * x), 1e-9 * n) << pt.name;
+      } else {
+        EXPECT_NEAR(h, 0.5 * (n + x), 1e-12 + 1e-12 * std::abs(n)) << pt.name;
+      }
+      EXPECT_DOUBLE_EQ(half.values[q].second, h) << pt.name;
+    }
+  }
+  EXPECT_GT(latency_seen, 0);
+}
+
 // A flat box on an incline slides once tan(incline) exceeds its friction: moving mu by a scale must
 // move that onset to the new friction angle.
 TEST(Perturbations, FrictionMovesTheSlideOnsetToTheNewFrictionAngle) {
@@ -502,6 +544,51 @@ TEST(RobustObjective, EveryGeneMeetsTheSameWorldsAndRacingKeepsTheBestExact) {
   for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return full[a].f < full[b].f; });
   for (int r = 0; r < 4; ++r) EXPECT_EQ(raced[order[r]].f, full[order[r]].f) << "rank " << r;  // ceil(0.3 x 12)
+}
+
+// With the ramp, each lower level of the curriculum meets worlds of its own, built from the same
+// draws scaled to level / top; the top level and the nominal world are the ensemble's own.
+TEST(RobustObjective, TheCurriculumRampBuildsScaledWorldsForTheLowerLevels) {
+  const fs::path dir = tempDir("ramp");
+  const Model m = loadRobot(kHumanoid, {});
+  std::string ensemble = kEnsemble;
+  ensemble.replace(ensemble.find("  curriculum: false\n"), 20, "");
+  const Problem p = readProblem(problemWith(dir, ensemble), m);
+  ASSERT_TRUE(p.robustness.curriculum_ramp) << "the default";
+  const MotionObjective nominal(m, p);
+  const RobustObjective worlds(nominal, 9);
+  // Levels of 1, 2 and 4 worlds: level 1 holds world 1 at half strength.
+  ASSERT_EQ(worlds.size(), 4);
+  ASSERT_EQ(worlds.totalWorlds(), 5);
+  EXPECT_EQ(worlds.levelWorld(1, 0), 0);
+  EXPECT_EQ(worlds.levelWorld(1, 1), 4);
+  for (int k = 0; k < 4; ++k) {
+    EXPECT_EQ(worlds.levelWorld(0, k), k);
+    EXPECT_EQ(worlds.levelWorld(2, k), k);
+    EXPECT_EQ(worlds.levelWorld(-1, k), k);
+  }
+  const RobustnessSettings& st = p.robustness;
+  const Scenario half = scaleScenario(st, worlds.scenario(1), 0.5);
+  const Model& ramped = worlds.world(4).model();
+  const Model expected = scenarioModel(m, st, half);
+  EXPECT_EQ(ramped.contact_groups[0].params.kp, expected.contact_groups[0].params.kp);
+  EXPECT_NE(ramped.contact_groups[0].params.kp, worlds.world(1).model().contact_groups[0].params.kp);
+  EXPECT_EQ(worlds.world(4).problem().start_pitch, p.start_pitch + half.start_pitch);
+  // A gene's rollout there is that of the scaled world.
+  WorldRollouts rollouts(worlds, 1);
+  const VecX g = nominal.straightGene(1.2);
+  const Problem& hp = worlds.world(4).problem();
+  MotionObjective alone(expected, hp, RolloutConditions{calibrationOf(m, st.params, half.params.data()).joint_offset,
+                                                        half.latency_steps, half.carry_start_anchors});
+  const auto data = alone.makeRolloutData();
+  EXPECT_EQ(rollouts.evaluate(g, 4).objective, alone.evaluate(g, *data).objective);
+
+  ensemble += "  curriculum_ramp: false\n";
+  const Problem q = readProblem(problemWith(dir, ensemble, "q.yaml"), m);
+  const MotionObjective qn(m, q);
+  const RobustObjective plain(qn, 9);
+  EXPECT_EQ(plain.totalWorlds(), 4);
+  EXPECT_EQ(plain.levelWorld(1, 1), 1);
 }
 
 // The plan of `p` on one thread, and on two with its run folder in `out_two`.

@@ -28,9 +28,17 @@ class RobustObjective {
   RobustObjective(const MotionObjective& nominal, std::vector<Scenario> scenarios, bool include_nominal);
   ~RobustObjective();
 
-  int size() const { return static_cast<int>(worlds_.size()); }
+  // The K worlds of the ensemble.
+  int size() const { return static_cast<int>(scenarios_.size()); }
   const MotionObjective& nominal() const { return *worlds_[0]; }
+  // World k < totalWorlds(): the ensemble's K first, then the ramped worlds of the curriculum's lower
+  // levels (levelWorld).
   const MotionObjective& world(int k) const { return *worlds_[k]; }
+  int totalWorlds() const { return static_cast<int>(worlds_.size()); }
+  // The index in world() of the k-th world of the curriculum's level `level` (curriculumWorlds): with
+  // RobustnessSettings::curriculum_ramp, the k-th scenario scaled to level / top_level below the top
+  // level; otherwise, and for the nominal world, k itself.
+  int levelWorld(int level, int k) const;
   const Scenario& scenario(int k) const { return scenarios_[k]; }
   const RobustnessSettings& settings() const { return settings_; }
   // Each world's objective is at least w_t t_m (1/S without its torque and speed terms, P >= 0).
@@ -43,7 +51,10 @@ class RobustObjective {
   std::vector<Scenario> scenarios_;
   std::vector<std::unique_ptr<World>> owned_;
   std::vector<const MotionObjective*> worlds_;
+  std::vector<int> level_offset_;  // per curriculum level: where its ramped worlds 1.. start, or -1
   void build(bool include_nominal, double goal_margin);
+  void addWorld(const Scenario& s, double goal_margin);
+  void buildRamp(double goal_margin);
 };
 
 // A gene's robust score and feasibility from its objectives in all K worlds and how many of them
@@ -75,8 +86,10 @@ struct RacingOptions {
 // objective's first `worlds` worlds (0: all; a curriculum's level uses fewer). A gene stopped by
 // racing gets the lower bound of its score, which ranks it below the batch's best `keep` fraction,
 // and is infeasible.
+// `level`: the curriculum's level whose worlds these are (RobustObjective::levelWorld); -1: the
+// ensemble's own.
 void evaluateBatch(const RobustObjective& objective, const std::vector<VecX>& genes, const TaskFunction& run,
-                   const RacingOptions& options, std::vector<Evaluation>& out, int worlds = 0);
+                   const RacingOptions& options, std::vector<Evaluation>& out, int worlds = 0, int level = -1);
 // The same for any K worlds: floor(i) bounds every world's objective of gene i from below.
 void evaluateBatch(const RobustnessSettings& settings, int K, const std::function<double(int gene)>& floor,
                    const std::vector<VecX>& genes, const TaskFunction& run, const RacingOptions& options,

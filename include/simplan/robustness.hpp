@@ -60,7 +60,12 @@ struct RobustnessSettings {
   // A curriculum of worlds: the search scores genes in world 0 alone until a gene is feasible there,
   // then in 2, 4, 8 ... worlds, and in all K last, each step after a gene was feasible in the worlds
   // before it (SearchOptions::levels). Without it every gene meets all K worlds from the start.
-  bool curriculum = true;          // 0: the algorithm's own (paper-ea's elite 0.3, CMA-ES's parents 0.5)
+  bool curriculum = true;
+  // With the curriculum, the perturbations ramp up with the levels: below the top level, each world
+  // but the nominal one is its own draw moved toward the nominal model, to the fraction
+  // level / top_level of the way (scaleScenario), so that each climb asks a little more of the same
+  // worlds instead of meeting new ones at full strength.
+  bool curriculum_ramp = true;
   // Planning asks every world to end within this fraction of the goal's soft limits (root position
   // and rotation), so that fresh worlds, which the plan never saw, still end within the limits
   // themselves: the objective has no gradient inside the soft limits, and a plan feasible on K worlds
@@ -99,6 +104,12 @@ struct Scenario {
 // (anchor law as the problem says, anchors reset at the motion's start); the rest are drawn.
 std::vector<Scenario> drawScenarios(const RobustnessSettings& settings, AnchorMode nominal_anchor,
                                     int count, unsigned long long seed, bool nominal_first = true);
+
+// `s` moved toward the nominal model: every drawn quantity to the fraction `scale` of its way from
+// the nominal value (geometrically for log-uniform ones, so that x4 at 0.5 is x2; latency rounded to
+// whole steps); the contact law and the start anchors stay as drawn. scale 1 returns `s`, scale 0
+// the nominal quantities.
+Scenario scaleScenario(const RobustnessSettings& settings, const Scenario& s, double scale);
 
 // The scenario's robot: parameters applied, vertices jittered (their bounds grown to match).
 Model scenarioModel(const Model& model, const RobustnessSettings& settings, const Scenario& s);

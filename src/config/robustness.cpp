@@ -125,7 +125,7 @@ void readRobustness(const YamlReader& r, const YAML::Node& n, const Model& m, Ro
   r.checkKeys(n, s, {"scenarios", "aggregate", "cvar_fraction", "feasible_fraction", "racing", "racing_keep", "seed",
                      "link_groups", "joint_groups", "perturb", "drag_anchor_probability",
                      "carry_start_anchors_probability", "from_identification", "sigmas", "goal_margin",
-                     "curriculum"});
+                     "curriculum", "curriculum_ramp"});
   out.line = YamlReader::line(n);
   if (n["scenarios"]) {
     out.scenarios = r.toInt(n["scenarios"], s + ".scenarios");
@@ -149,6 +149,7 @@ void readRobustness(const YamlReader& r, const YAML::Node& n, const Model& m, Ro
   }
   if (n["racing"]) out.racing = r.toBool(n["racing"], s + ".racing");
   if (n["curriculum"]) out.curriculum = r.toBool(n["curriculum"], s + ".curriculum");
+  if (n["curriculum_ramp"]) out.curriculum_ramp = r.toBool(n["curriculum_ramp"], s + ".curriculum_ramp");
   if (n["racing_keep"]) {
     out.racing_keep = r.toDouble(n["racing_keep"], s + ".racing_keep");
     if (!(out.racing_keep > 0 && out.racing_keep <= 1)) r.fail(n["racing_keep"], s + ".racing_keep", "must be in (0, 1]");

@@ -20,6 +20,7 @@ RobustObjective::RobustObjective(const MotionObjective& nominal, unsigned long l
     : nominal_(nominal), settings_(nominal.problem().robustness) {
   scenarios_ = drawScenarios(settings_, nominal.problem().sim.anchor, std::max(1, settings_.scenarios), seed, true);
   build(true, settings_.goal_margin);
+  buildRamp(settings_.goal_margin);
 }
 
 RobustObjective::RobustObjective(const MotionObjective& nominal, std::vector<Scenario> scenarios, bool include_nominal)
@@ -37,28 +38,45 @@ RobustObjective::RobustObjective(const MotionObjective& nominal, std::vector<Sce
 RobustObjective::~RobustObjective() = default;
 
 void RobustObjective::build(bool include_nominal, double margin) {
-  const Model& m = nominal_.model();
   for (size_t k = 0; k < scenarios_.size(); ++k) {
-    if (k == 0 && include_nominal && margin == 1.0) {
-      worlds_.push_back(&nominal_);
-      continue;
-    }
-    const Scenario& s = scenarios_[k];
-    auto w = std::make_unique<World>();
-    w->model = scenarioModel(m, settings_, s);
-    w->problem = nominal_.problem();
-    w->problem.start_pitch += s.start_pitch;
-    w->problem.sim.anchor = s.anchor;
-    w->problem.objective.root_position.soft *= margin;
-    w->problem.objective.root_rotation.soft *= margin;
-    RolloutConditions c;
-    c.joint_offset = calibrationOf(m, settings_.params, s.params.data()).joint_offset;
-    c.latency_steps = s.latency_steps;
-    c.carry_start_anchors = s.carry_start_anchors;
-    w->objective = std::make_unique<MotionObjective>(w->model, w->problem, std::move(c));
-    worlds_.push_back(w->objective.get());
-    owned_.push_back(std::move(w));
+    if (k == 0 && include_nominal && margin == 1.0) worlds_.push_back(&nominal_);
+    else addWorld(scenarios_[k], margin);
   }
+}
+
+void RobustObjective::buildRamp(double margin) {
+  const std::vector<int> levels = curriculumWorlds(settings_, size());
+  level_offset_.assign(levels.size(), -1);
+  if (!settings_.curriculum_ramp) return;
+  const int top = static_cast<int>(levels.size()) - 1;
+  for (int level = 1; level < top; ++level) {
+    level_offset_[level] = totalWorlds();
+    for (int k = 1; k < levels[level]; ++k) addWorld(scaleScenario(settings_, scenarios_[k], double(level) / top), margin);
+  }
+}
+
+int RobustObjective::levelWorld(int level, int k) const {
+  if (k < 0 || k >= size()) throw std::logic_error("levelWorld: no such world");
+  if (k == 0 || level < 0 || level >= static_cast<int>(level_offset_.size()) || level_offset_[level] < 0) return k;
+  return level_offset_[level] + k - 1;
+}
+
+void RobustObjective::addWorld(const Scenario& s, double margin) {
+  const Model& m = nominal_.model();
+  auto w = std::make_unique<World>();
+  w->model = scenarioModel(m, settings_, s);
+  w->problem = nominal_.problem();
+  w->problem.start_pitch += s.start_pitch;
+  w->problem.sim.anchor = s.anchor;
+  w->problem.objective.root_position.soft *= margin;
+  w->problem.objective.root_rotation.soft *= margin;
+  RolloutConditions c;
+  c.joint_offset = calibrationOf(m, settings_.params, s.params.data()).joint_offset;
+  c.latency_steps = s.latency_steps;
+  c.carry_start_anchors = s.carry_start_anchors;
+  w->objective = std::make_unique<MotionObjective>(w->model, w->problem, std::move(c));
+  worlds_.push_back(w->objective.get());
+  owned_.push_back(std::move(w));
 }
 
 double RobustObjective::floor(const VecX& gene) const {
@@ -86,10 +104,16 @@ unsigned long long ensembleSeed(const Problem& p, unsigned long long search_seed
 }
 
 void evaluateBatch(const RobustObjective& obj, const std::vector<VecX>& genes, const TaskFunction& run,
-                   const RacingOptions& options, std::vector<Evaluation>& out, int worlds) {
+                   const RacingOptions& options, std::vector<Evaluation>& out, int worlds, int level) {
   if (worlds < 0 || worlds > obj.size()) throw std::logic_error("evaluateBatch: more worlds than the objective has");
-  evaluateBatch(obj.settings(), worlds > 0 ? worlds : obj.size(), [&](int i) { return obj.floor(genes[i]); }, genes, run,
-                options, out);
+  const TaskFunction at_level = [&](const std::vector<VecX>& g, const std::vector<WorldTask>& tasks,
+                                    std::vector<Evaluation>& o) {
+    std::vector<WorldTask> mapped = tasks;
+    for (WorldTask& t : mapped) t.world = obj.levelWorld(level, t.world);
+    run(g, mapped, o);
+  };
+  evaluateBatch(obj.settings(), worlds > 0 ? worlds : obj.size(), [&](int i) { return obj.floor(genes[i]); }, genes,
+                level >= 0 ? at_level : run, options, out);
 }
 
 void evaluateBatch(const RobustnessSettings& st, int K, const std::function<double(int)>& floor,

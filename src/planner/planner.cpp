@@ -187,7 +187,7 @@ json ensembleJson(const RobustObjective& robust, const RacingOptions& racing, co
 WorldRollouts::WorldRollouts(const RobustObjective& obj, int threads) : obj_(obj), pool_(threads) {
   data_ = perWorker(pool_, [&] {
     std::vector<std::unique_ptr<SimData>> worlds;
-    for (int k = 0; k < obj.size(); ++k) worlds.push_back(obj.world(k).makeRolloutData());
+    for (int k = 0; k < obj.totalWorlds(); ++k) worlds.push_back(obj.world(k).makeRolloutData());
     return worlds;
   });
 }
@@ -203,7 +203,7 @@ void WorldRollouts::operator()(const std::vector<VecX>& tasks, std::vector<Evalu
   pool_.parallelFor(static_cast<int>(tasks.size()), [&](int i, int worker) {
     const VecX& x = tasks[i];
     const int k = static_cast<int>(x[x.size() - 1]);
-    if (k < 0 || k >= obj_.size()) throw std::logic_error("a task names a world the objective does not have");
+    if (k < 0 || k >= obj_.totalWorlds()) throw std::logic_error("a task names a world the objective does not have");
     const RolloutTerms t = obj_.world(k).evaluate(VecX(x.head(x.size() - 1)), *data_[worker][k]);
     out[i] = Evaluation{t.objective, t.feasible, 1};
     if (t.diverged != Divergence::None) ++out[i].diverged[static_cast<int>(t.diverged) - 1];
@@ -245,7 +245,13 @@ MemoryEstimate estimateMemory(const MotionObjective& obj, const PlanOptions& opt
   const double gene = obj.dim() * coordinate + vector_overhead;
   e.genes_bytes = e.population * (kGeneCopies * gene + kCheckpointBytesPerCoordinate * obj.dim() +
                                   e.worlds * (gene + coordinate + kEvaluationBytes));
-  e.worlds_bytes = double(e.threads) * e.worlds * (kSimDataBytesPerVertex * m.nvertex() + kSimDataBytesPerBody * m.nbody());
+  // The curriculum's ramped worlds have rollout data of their own.
+  int ramped = 0;
+  if (rs.enabled() && rs.curriculum && rs.curriculum_ramp) {
+    const std::vector<int> levels = curriculumWorlds(rs, rs.scenarios);
+    for (size_t l = 1; l + 1 < levels.size(); ++l) ramped += levels[l] - 1;
+  }
+  e.worlds_bytes = double(e.threads) * (e.worlds + ramped) * (kSimDataBytesPerVertex * m.nvertex() + kSimDataBytesPerBody * m.nbody());
   return e;
 }
 
@@ -290,11 +296,14 @@ PlanResult plan(const MotionObjective& obj, const PlanOptions& options) {
   // The curriculum's levels (NLopt cannot score its state again, so it meets every world at once).
   const std::vector<int> level_worlds =
       so.algorithm.rfind("nlopt:", 0) == 0 ? std::vector<int>{robust.size()} : curriculumWorlds(robust.settings(), robust.size());
-  int worlds_now = level_worlds.back();
+  int worlds_now = level_worlds.back(), level_now = -1;
   so.levels = static_cast<int>(level_worlds.size());
-  so.on_level = [&](int level) { worlds_now = level_worlds[level]; };
+  so.on_level = [&](int level) {
+    worlds_now = level_worlds[level];
+    level_now = so.levels > 1 ? level : -1;
+  };
   const BatchFunction batch = [&](const std::vector<VecX>& x, std::vector<Evaluation>& out) {
-    evaluateBatch(robust, x, run, racing, out, worlds_now);
+    evaluateBatch(robust, x, run, racing, out, worlds_now, level_now);
   };
 
   // The best gene's terms, for the progress line: evaluated again when the best changes (one rollout

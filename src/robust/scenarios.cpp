@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <stdexcept>
 
 #include "simplan/robustness.hpp"
 
@@ -104,6 +105,32 @@ std::vector<Scenario> drawScenarios(const RobustnessSettings& st, AnchorMode nom
       s.jitter_seed = j.bits();
     }
     out.push_back(std::move(s));
+  }
+  return out;
+}
+
+Scenario scaleScenario(const RobustnessSettings& st, const Scenario& s, double scale) {
+  if (!(scale >= 0 && scale <= 1)) throw std::logic_error("scaleScenario: the scale must be in [0, 1]");
+  Scenario out = s;
+  const VecX nominal = st.params.initial();
+  for (size_t q = 0; q < st.perturbations.size(); ++q) {
+    const Perturbation& p = st.perturbations[q];
+    double v = 0;
+    switch (p.target) {
+      case Perturbation::Parameter: {
+        const double n = nominal[p.param], x = s.params[p.param];
+        v = p.distribution == Distribution::LogUniform && n > 0 && x > 0 ? n * std::pow(x / n, scale) : n + scale * (x - n);
+        out.params[p.param] = v;
+        break;
+      }
+      case Perturbation::StartPitch: v = out.start_pitch = scale * s.start_pitch; break;
+      case Perturbation::LatencySteps:
+        out.latency_steps = static_cast<int>(std::floor(scale * s.latency_steps + 0.5));
+        v = out.latency_steps;
+        break;
+      case Perturbation::VertexJitter: v = out.vertex_jitter = scale * s.vertex_jitter; break;
+    }
+    if (q < out.values.size()) out.values[q].second = v;
   }
   return out;
 }
