@@ -254,5 +254,41 @@ TEST(FuzzFindings, ACheckpointMissingAKeyIsAnErrorNamingTheFile) {
   EXPECT_NE(e.find("best_x"), std::string::npos) << e;
 }
 
+// fuzz_urdf: a joint whose child was its own parent. urdfdom linked the link into its own children
+// and leaked the cycle when it then found no root; a loop is refused before urdfdom sees it, with the
+// joint that closes it. (Under AddressSanitizer a leak here fails the test run.)
+TEST(FuzzFindings, AKinematicLoopIsAnErrorNamingItsJoint) {
+  const fs::path dir = test::freshTempDir("Files", "fuzz_urdf_loop");
+  const std::string link = R"(<inertial><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial>)";
+  auto joint = [](const std::string& name, const std::string& parent, const std::string& child) {
+    return "  <joint name=\"" + name + "\" type=\"revolute\"><parent link=\"" + parent + "\"/><child link=\"" + child +
+           "\"/><axis xyz=\"0 0 1\"/><limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/></joint>\n";
+  };
+  auto urdf = [&](const std::string& joints) {
+    return "<robot name=\"r\">\n  <link name=\"a\">" + link + "</link>\n  <link name=\"b\">" + link +
+           "</link>\n  <link name=\"c\">" + link + "</link>\n" + joints + "</robot>\n";
+  };
+  struct Case {
+    std::string joints, expected;
+  };
+  const std::vector<Case> cases = {
+      {joint("j1", "a", "b") + joint("j2", "b", "b"), "self.urdf:6: 'j2': the joint connects link 'b' to itself"},
+      {joint("j1", "a", "b") + joint("j2", "b", "c") + joint("j3", "c", "b"),
+       "two.urdf:7: 'j3': link 'b' is already the child of joint 'j1'"},
+      {joint("j1", "b", "c") + joint("j2", "c", "b"), "loop.urdf:"},
+  };
+  const char* names[] = {"self.urdf", "two.urdf", "loop.urdf"};
+  for (size_t i = 0; i < cases.size(); ++i) {
+    writeText(dir / names[i], urdf(cases[i].joints));
+    const std::string e = test::errorOf([&] { loadRobot((dir / names[i]).string()); });
+    EXPECT_NE(e.find(cases[i].expected), std::string::npos) << e;
+  }
+  const std::string loop = test::errorOf([&] { loadRobot((dir / "loop.urdf").string()); });
+  EXPECT_NE(loop.find("the joints form a loop through link"), std::string::npos) << loop;
+  // The tree without the closing joint loads.
+  writeText(dir / "tree.urdf", urdf(joint("j1", "a", "b") + joint("j2", "b", "c")));
+  EXPECT_EQ(loadRobot((dir / "tree.urdf").string()).nbody(), 3);
+}
+
 }  // namespace
 }  // namespace simplan

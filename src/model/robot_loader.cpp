@@ -87,6 +87,11 @@ UrdfXml readXml(const std::string& file) {
 
   UrdfXml x;
   int order = 0;
+  struct Edge {
+    std::string joint, parent;
+    int line;
+  };
+  std::map<std::string, Edge> parent_of;  // child link -> its joint
   for (auto* e = robot->FirstChildElement(); e; e = e->NextSiblingElement()) {
     const std::string tag = e->Name();
     const char* name = e->Attribute("name");
@@ -115,7 +120,27 @@ UrdfXml readXml(const std::string& file) {
       const char* type = e->Attribute("type");
       ++x.counts.joints_by_type[type ? type : "(none)"];
       if (e->FirstChildElement("mimic")) ++x.counts.mimic_joints;
+      const auto* pe = e->FirstChildElement("parent");
+      const auto* ce = e->FirstChildElement("child");
+      const char* parent = pe ? pe->Attribute("link") : nullptr;
+      const char* child = ce ? ce->Attribute("link") : nullptr;
+      if (parent && child) {
+        if (std::string(parent) == child)
+          throw Error(file, e->GetLineNum(), name, std::string("the joint connects link '") + child + "' to itself");
+        const auto [at, fresh] = parent_of.emplace(child, Edge{name, parent, e->GetLineNum()});
+        if (!fresh)
+          throw Error(file, e->GetLineNum(), name, std::string("link '") + child + "' is already the child of joint '" +
+                                                       at->second.joint + "'; a link has one parent");
+      }
     }
+  }
+  // urdfdom links a kinematic loop into a cycle of shared pointers before it finds no root, and then
+  // leaks it (found by fuzzing); refuse loops here, with the joint that closes one.
+  for (const auto& [link, edge] : parent_of) {
+    std::set<std::string> seen{link};
+    for (auto up = parent_of.find(edge.parent); up != parent_of.end(); up = parent_of.find(up->second.parent))
+      if (!seen.insert(up->first).second)
+        throw Error(file, edge.line, edge.joint, "the joints form a loop through link '" + up->first + "'");
   }
   tinyxml2::XMLPrinter printer;
   doc.Print(&printer);
