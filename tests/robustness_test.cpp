@@ -663,6 +663,7 @@ search: {population: 24, budget_rollouts: 240, seed: 3}
   const auto j = nlohmann::json::parse(std::ifstream(dir / "two" / "result.json"));
   EXPECT_EQ(j["ensemble"]["curriculum"]["worlds_per_level"], nlohmann::json::array({1, 2, 4}));
   EXPECT_EQ(j["ensemble"]["curriculum"]["level_reached"], 2);
+  EXPECT_EQ(j["ensemble"]["curriculum"]["ramp"], true);
 }
 
 // kill -9 a robust run after some generations, --resume it, compare with an uninterrupted run; then

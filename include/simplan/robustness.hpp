@@ -62,9 +62,9 @@ struct RobustnessSettings {
   // before it (SearchOptions::levels). Without it every gene meets all K worlds from the start.
   bool curriculum = true;
   // With the curriculum, the perturbations ramp up with the levels: below the top level, each world
-  // but the nominal one is its own draw moved toward the nominal model, to the fraction
-  // level / top_level of the way (scaleScenario), so that each climb asks a little more of the same
-  // worlds instead of meeting new ones at full strength.
+  // but the nominal one is its own draw taken only the fraction level / top_level of the way from the
+  // nominal model (scaleScenario), so that each climb asks a little more of the same worlds instead
+  // of meeting new ones at full strength.
   bool curriculum_ramp = true;
   // Planning asks every world to end within this fraction of the goal's soft limits (root position
   // and rotation), so that fresh worlds, which the plan never saw, still end within the limits

@@ -410,7 +410,9 @@ PlanResult plan(const MotionObjective& obj, const PlanOptions& options) {
                               {divergenceName(Divergence::ContactForce), s.diverged[1]}};
     j["rollouts_per_gene"] = s.evaluations > 0 ? double(s.rollouts) / s.evaluations : 0.0;
     j["ensemble"] = ensembleJson(robust, racing, result);
-    j["ensemble"]["curriculum"] = {{"worlds_per_level", level_worlds}, {"level_reached", s.level}};
+    // The lower levels' worlds are ramped only where there are lower levels between 0 and the top.
+    const bool ramped = robust.settings().curriculum_ramp && level_worlds.size() > 2;
+    j["ensemble"]["curriculum"] = {{"worlds_per_level", level_worlds}, {"ramp", ramped}, {"level_reached", s.level}};
     j["stage1"] = {{"objective", result.stage1_best.objective}, {"feasible", result.stage1_best.feasible}};
     if (result.stage2) j["stage2"] = stage2Json(*result.stage2);
     writeRunFolder(obj, options.out_dir, result.best_gene, j, &result.search.history);
