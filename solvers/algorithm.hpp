@@ -44,6 +44,9 @@ class Random {
 
 nlohmann::json toJson(const VecX& v);
 VecX vecFromJson(const nlohmann::json& j);
+// The same, for a vector that must have n values: a checkpoint's state is checked before it is used,
+// since a wrong size would be read past its end (std::invalid_argument, "unreadable checkpoint").
+VecX vecFromJson(const nlohmann::json& j, Eigen::Index n, const char* what);
 // JSON has no infinity: +inf (an unset best) is stored as null.
 nlohmann::json jsonNumber(double x);
 double numberFromJson(const nlohmann::json& j);

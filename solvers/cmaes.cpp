@@ -8,6 +8,8 @@
 #include <algorithm>
 #include <limits>
 #include <numeric>
+#include <stdexcept>
+#include <string>
 
 #include "simplan/search.hpp"
 #include "solvers/algorithm.hpp"
@@ -109,12 +111,13 @@ class Cmaes final : public Algorithm {
 
   void load(const nlohmann::json& j) override {
     lambda_ = j.at("lambda").get<int>();
+    if (lambda_ < 2 || lambda_ > (1 << 20)) throw std::invalid_argument("lambda " + std::to_string(lambda_) + " is out of range");
     g_ = j.at("g").get<int>();
     sigma_ = j.at("sigma").get<double>();
-    m_ = vecFromJson(j.at("m"));
-    pc_ = vecFromJson(j.at("pc"));
-    ps_ = vecFromJson(j.at("ps"));
-    const VecX c = vecFromJson(j.at("C"));
+    m_ = vecFromJson(j.at("m"), n_, "the mean");
+    pc_ = vecFromJson(j.at("pc"), n_, "the evolution path pc");
+    ps_ = vecFromJson(j.at("ps"), n_, "the evolution path ps");
+    const VecX c = vecFromJson(j.at("C"), Eigen::Index(n_) * n_, "the covariance");
     C_ = Eigen::Map<const MatX>(c.data(), n_, n_);
     run_best_ = numberFromJson(j.at("run_best"));
     stall_ = j.at("stall").get<int>();

@@ -142,10 +142,16 @@ class PaperEA final : public Algorithm {
 
   void load(const nlohmann::json& j) override {
     pop_.clear();
-    for (const auto& x : j.at("x")) pop_.push_back(vecFromJson(x));
+    for (const auto& x : j.at("x")) pop_.push_back(vecFromJson(x, dim_, "a point"));
     f_ = j.at("f").get<std::vector<double>>();
     sigma_.clear();
-    for (const auto& x : j.at("sigma")) sigma_.push_back(vecFromJson(x));
+    for (const auto& x : j.at("sigma")) sigma_.push_back(vecFromJson(x, dim_, "a step size"));
+    // ask() reads population_ points, values and step sizes (or none, before the first tell()).
+    const size_t n = pop_.empty() ? 0 : static_cast<size_t>(population_);
+    if (pop_.size() != n || f_.size() != n || sigma_.size() != n)
+      throw std::invalid_argument("the population holds " + std::to_string(pop_.size()) + " points, " +
+                                  std::to_string(f_.size()) + " values and " + std::to_string(sigma_.size()) +
+                                  " step sizes, not " + std::to_string(population_) + " of each");
     run_best_ = numberFromJson(j.at("run_best"));
     stall_ = j.at("stall").get<int>();
     restarts_ = j.at("restarts").get<int>();

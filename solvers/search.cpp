@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <stdexcept>
 
 #include "simplan/error.hpp"
 #include "simplan/recording.hpp"
@@ -24,6 +25,13 @@ nlohmann::json toJson(const VecX& v) { return std::vector<double>(v.data(), v.da
 VecX vecFromJson(const nlohmann::json& j) {
   const auto v = j.get<std::vector<double>>();
   return Eigen::Map<const VecX>(v.data(), static_cast<Eigen::Index>(v.size()));
+}
+
+VecX vecFromJson(const nlohmann::json& j, Eigen::Index n, const char* what) {
+  VecX v = vecFromJson(j);
+  if (v.size() != n)
+    throw std::invalid_argument(std::string(what) + " has " + std::to_string(v.size()) + " values, not " + std::to_string(n));
+  return v;
 }
 
 nlohmann::json jsonNumber(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
@@ -308,6 +316,8 @@ SearchSummary runAskTell(Driver& d, std::unique_ptr<solvers::Algorithm> algo) {
       rng.load(j.at("rng").get<std::string>());
       algo->load(j.at("state"));
     } catch (const json::exception& e) {
+      throw Error(d.opt.checkpoint, 0, "state", std::string("unreadable checkpoint: ") + e.what());
+    } catch (const std::invalid_argument& e) {
       throw Error(d.opt.checkpoint, 0, "state", std::string("unreadable checkpoint: ") + e.what());
     }
   }

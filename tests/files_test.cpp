@@ -254,6 +254,36 @@ TEST(FuzzFindings, ACheckpointMissingAKeyIsAnErrorNamingTheFile) {
   EXPECT_NE(e.find("best_x"), std::string::npos) << e;
 }
 
+// fuzz_checkpoint: a checkpoint whose population held a point two values short. paper-ea read past
+// its end in the next ask(); every size in an algorithm's state is now checked when it is loaded.
+TEST(FuzzFindings, ACheckpointWithAShortPointIsAnErrorNamingTheFile) {
+  std::ifstream in(kSource / "tests" / "fuzz" / "checkpoint.json");
+  const nlohmann::json original = nlohmann::json::parse(in);
+  const fs::path dir = test::freshTempDir("Files", "fuzz_checkpoint_short");
+  auto resumeError = [&](const nlohmann::json& j) {
+    writeText(dir / "checkpoint.json", j.dump());
+    SearchOptions o;
+    o.checkpoint = (dir / "checkpoint.json").string();
+    o.resume = true;
+    o.seed = j.at("seed").get<unsigned long long>();
+    o.population = j.at("population").get<int>();
+    o.budget_rollouts = j.at("rollouts").get<long>() + 8;
+    return test::errorOf([&] {
+      minimize(j.at("dim").get<int>(), [](const std::vector<VecX>& x, std::vector<Evaluation>& out) { out.assign(x.size(), {}); }, o);
+    });
+  };
+  nlohmann::json shortPoint = original;
+  auto& x2 = shortPoint["state"]["x"][2];
+  x2.erase(x2.end() - 2, x2.end());
+  const std::string e1 = resumeError(shortPoint);
+  EXPECT_NE(e1.find("checkpoint.json: 'state': unreadable checkpoint: a point has 31 values, not 33"), std::string::npos) << e1;
+  nlohmann::json fewer = original;
+  fewer["state"]["f"].erase(fewer["state"]["f"].begin());
+  const std::string e2 = resumeError(fewer);
+  EXPECT_NE(e2.find("unreadable checkpoint: the population holds 8 points, 7 values"), std::string::npos) << e2;
+  EXPECT_EQ(resumeError(original), "") << "the checkpoint as written resumes";
+}
+
 // fuzz_urdf: a joint whose child was its own parent. urdfdom linked the link into its own children
 // and leaked the cycle when it then found no root; a loop is refused before urdfdom sees it, with the
 // joint that closes it. (Under AddressSanitizer a leak here fails the test run.)
