@@ -259,6 +259,8 @@ struct Driver {
       loadFields(j);
     } catch (const json::exception& e) {
       throw Error(opt.checkpoint, 0, "", std::string("unreadable checkpoint: ") + e.what());
+    } catch (const std::invalid_argument& e) {
+      throw Error(opt.checkpoint, 0, "", std::string("unreadable checkpoint: ") + e.what());
     }
   }
 
@@ -279,7 +281,7 @@ struct Driver {
     if (s.level >= opt.levels) mismatch("level");
     seconds_before = j.at("seconds").get<double>();
     s.best = solvers::numberFromJson(j.at("best"));
-    s.best_x = solvers::vecFromJson(j.at("best_x"));
+    s.best_x = solvers::vecFromJson(j.at("best_x"), dim, "best_x");
     s.best_feasible = j.at("best_feasible").get<bool>();
     s.first_feasible_rollouts = j.at("first_feasible_rollouts").get<long>();
     s.first_feasible_seconds = j.at("first_feasible_seconds").get<double>();
@@ -287,7 +289,7 @@ struct Driver {
     stall_best = solvers::numberFromJson(j.at("stall_best"));
     for (const auto& r : j.at("history")) s.history.push_back(recordFromJson(r));
     for (const auto& e : j.at("elite"))
-      s.elite.push_back({e.at("f").get<double>(), e.at("feasible").get<bool>(), solvers::vecFromJson(e.at("x"))});
+      s.elite.push_back({e.at("f").get<double>(), e.at("feasible").get<bool>(), solvers::vecFromJson(e.at("x"), dim, "an elite point")});
     s.resumed = true;
   }
 

@@ -281,7 +281,44 @@ TEST(FuzzFindings, ACheckpointWithAShortPointIsAnErrorNamingTheFile) {
   fewer["state"]["f"].erase(fewer["state"]["f"].begin());
   const std::string e2 = resumeError(fewer);
   EXPECT_NE(e2.find("unreadable checkpoint: the population holds 8 points, 7 values"), std::string::npos) << e2;
+  // The run's own elite too (found in the second 10-minute run, after the fix above).
+  nlohmann::json shortElite = original;
+  ASSERT_FALSE(shortElite["elite"].empty());
+  auto& ex = shortElite["elite"][0]["x"];
+  ex.erase(ex.end() - 1, ex.end());
+  const std::string e3 = resumeError(shortElite);
+  EXPECT_NE(e3.find("unreadable checkpoint: an elite point has 32 values, not 33"), std::string::npos) << e3;
   EXPECT_EQ(resumeError(original), "") << "the checkpoint as written resumes";
+}
+
+// fuzz_urdf: Unitree H1 with a sphere of radius 5.05 m where 0.05 m was meant took 9.5 s to load (its
+// surface sampled into 205,316 contact vertices), and larger ones would not end. A primitive that
+// would pass 100,000 vertices is refused, naming its link and line; the intended one loads.
+TEST(FuzzFindings, APrimitiveTooLargeToSampleIsAnErrorNamingItsLink) {
+  const fs::path dir = test::freshTempDir("Files", "fuzz_urdf_large");
+  auto urdf = [](const std::string& geometry) {
+    return std::string(R"(<robot name="r">
+  <link name="base"><inertial><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial>
+    <collision><geometry>)") + geometry + R"(</geometry></collision></link>
+</robot>
+)";
+  };
+  struct Case {
+    std::string geometry, sampler;
+  };
+  const std::vector<Case> cases = {{R"(<sphere radius="5.05"/>)", "sampleSphere"},
+                                   {R"(<box size="30 30 0.1"/>)", "sampleBox"},
+                                   {R"(<cylinder radius="0.05" length="1e9"/>)", "sampleCylinder"},
+                                   {R"(<sphere radius="1e300"/>)", "sampleSphere"}};
+  for (size_t i = 0; i < cases.size(); ++i) {
+    const fs::path f = dir / ("large" + std::to_string(i) + ".urdf");
+    writeText(f, urdf(cases[i].geometry));
+    const std::string e = test::errorOf([&] { loadRobot(f.string()); });
+    EXPECT_NE(e.find("large" + std::to_string(i) + ".urdf:3: 'base': " + cases[i].sampler + ": about "), std::string::npos) << e;
+    EXPECT_NE(e.find("more than 100000 per primitive"), std::string::npos) << e;
+  }
+  writeText(dir / "small.urdf", urdf(R"(<sphere radius="0.05"/>)"));
+  EXPECT_GT(loadRobot((dir / "small.urdf").string()).nvertex(), 0);
 }
 
 // fuzz_urdf: a joint whose child was its own parent. urdfdom linked the link into its own children

@@ -31,6 +31,20 @@ void requireNonNegative(const char* function, const char* what, double value) {
                                std::to_string(value));
 }
 
+// A primitive is sampled at the link's spacing, so its vertex count grows with its area: a sphere of
+// 5 m where 5 cm was meant gives 200,000 vertices (found by fuzzing). Refuse, before allocating or
+// casting the count to int, what no rollout could afford.
+constexpr double kMaxSamples = 100000;
+
+void requireAffordable(const char* function, double count, double spacing) {
+  if (count > kMaxSamples)
+    throw Error("", 0, "",
+                std::string(function) + ": about " + std::to_string(static_cast<long long>(std::min(count, 1e18))) +
+                    " contact vertices at spacing " + std::to_string(spacing) + " m, more than " +
+                    std::to_string(static_cast<long>(kMaxSamples)) +
+                    " per primitive; check its size, or give the link a larger spacing (geometry.link_spacing)");
+}
+
 // Point k of n on a unit-sphere golden-angle spiral; z runs from near +1 to near -1 in equal steps
 // (equal steps in z are equal areas on a sphere).
 Vec3 spiralPoint(int k, int n) {
@@ -69,6 +83,10 @@ std::vector<Vec3> sampleBox(const Vec3& size, double spacing) {
   requirePositive("sampleBox", "spacing", spacing);
   for (int a = 0; a < 3; ++a) requireNonNegative("sampleBox", "size", size[a]);
   const double h = spacing;
+  {
+    const double x = std::max(1.0, size.x() / h), y = std::max(1.0, size.y() / h), z = std::max(1.0, size.z() / h);
+    requireAffordable("sampleBox", 2 * ((x + 1) * (y + 1) + (y + 1) * (z + 1) + (x + 1) * (z + 1)), h);
+  }
   const int nx = std::max(1, cl(size.x() / h));
   const int ny = std::max(1, cl(size.y() / h));
   const int nz = std::max(1, cl(size.z() / h));
@@ -93,6 +111,7 @@ std::vector<Vec3> sampleSphere(double radius, double spacing) {
   requireNonNegative("sampleSphere", "radius", radius);
   const double r = radius, h = spacing;
   if (r < h / 2) return {Vec3::Zero()};
+  requireAffordable("sampleSphere", 4 * kPi * r * r / (h * h), h);
   const int n = std::max(12, cl(4 * kPi * r * r / (h * h)));
   std::vector<Vec3> out;
   out.reserve(n);
@@ -105,6 +124,7 @@ std::vector<Vec3> sampleCylinder(double radius, double length, double spacing) {
   requireNonNegative("sampleCylinder", "radius", radius);
   requireNonNegative("sampleCylinder", "length", length);
   const double r = radius, L = length, h = spacing;
+  requireAffordable("sampleCylinder", (2 * kPi * r / h + 8) * (L / h + 2) + 2 * (kPi * r * r / (h * h) + r / h + 1), h);
   std::vector<Vec3> out;
   addSideRings(out, r, L, h);
   const int nr = std::max(1, cl(r / h));
@@ -120,6 +140,7 @@ std::vector<Vec3> sampleCapsule(double radius, double length, double spacing) {
   requireNonNegative("sampleCapsule", "radius", radius);
   requireNonNegative("sampleCapsule", "length", length);
   const double r = radius, L = length, h = spacing;
+  requireAffordable("sampleCapsule", (2 * kPi * r / h + 8) * (L / h + 2) + 4 * kPi * r * r / (h * h), h);
   std::vector<Vec3> out;
   addSideRings(out, r, L, h);
   const int nh = std::max(6, cl(2 * kPi * r * r / (h * h)));

@@ -304,21 +304,29 @@ void Loader::addLink(const urdf::Link& link, int body, const Pose& placement, In
     std::vector<Vec3> local;
     const auto key = std::make_pair(link.name, static_cast<int>(ci));
     const int col_line = xml_.collision_line.count(key) ? xml_.collision_line.at(key) : line(link.name);
+    // A primitive's sampler knows nothing of the file; its refusal gets the collision's line here.
+    auto sampled = [&](const auto& sample) {
+      try {
+        return sample();
+      } catch (const Error& e) {
+        throw Error(file_, col_line, link.name, e.what());
+      }
+    };
     if (auto cap = xml_.capsules.find(key); cap != xml_.capsules.end()) {
-      local = geometry::sampleCapsule(cap->second.radius, cap->second.length, h);
+      local = sampled([&] { return geometry::sampleCapsule(cap->second.radius, cap->second.length, h); });
     } else {
       switch (col.geometry->type) {
         case urdf::Geometry::SPHERE:
-          local = geometry::sampleSphere(static_cast<const urdf::Sphere&>(*col.geometry).radius, h);
+          local = sampled([&] { return geometry::sampleSphere(static_cast<const urdf::Sphere&>(*col.geometry).radius, h); });
           break;
         case urdf::Geometry::BOX: {
           const auto& d = static_cast<const urdf::Box&>(*col.geometry).dim;
-          local = geometry::sampleBox(Vec3(d.x, d.y, d.z), h);
+          local = sampled([&] { return geometry::sampleBox(Vec3(d.x, d.y, d.z), h); });
           break;
         }
         case urdf::Geometry::CYLINDER: {
           const auto& c = static_cast<const urdf::Cylinder&>(*col.geometry);
-          local = geometry::sampleCylinder(c.radius, c.length, h);
+          local = sampled([&] { return geometry::sampleCylinder(c.radius, c.length, h); });
           break;
         }
         case urdf::Geometry::MESH: {
