@@ -234,12 +234,8 @@ TEST(FuzzFindings, AListOrAMapAsAYamlKeyIsAnErrorNamingTheLine) {
   EXPECT_NE(e2.find("ident.yaml:2: 'parameters': a key must be a name"), std::string::npos) << e2;
 }
 
-TEST(FuzzFindings, ACheckpointMissingAKeyIsAnErrorNamingTheFile) {
-  // fuzz_checkpoint: a real checkpoint without its best_x.
-  std::ifstream in(kSource / "tests" / "fuzz" / "checkpoint.json");
-  nlohmann::json j = nlohmann::json::parse(in);
-  j.erase("best_x");
-  const fs::path dir = test::freshTempDir("Files", "fuzz_checkpoint");
+// The error of resuming a search from checkpoint `j` (written into `dir`), or "" when it resumes.
+std::string resumeError(const nlohmann::json& j, const fs::path& dir) {
   writeText(dir / "checkpoint.json", j.dump());
   SearchOptions o;
   o.checkpoint = (dir / "checkpoint.json").string();
@@ -247,9 +243,21 @@ TEST(FuzzFindings, ACheckpointMissingAKeyIsAnErrorNamingTheFile) {
   o.seed = j.at("seed").get<unsigned long long>();
   o.population = j.at("population").get<int>();
   o.budget_rollouts = j.at("rollouts").get<long>() + 8;
-  const std::string e = test::errorOf([&] {
+  return test::errorOf([&] {
     minimize(j.at("dim").get<int>(), [](const std::vector<VecX>& x, std::vector<Evaluation>& out) { out.assign(x.size(), {}); }, o);
   });
+}
+
+nlohmann::json bundledCheckpoint() {
+  std::ifstream in(kSource / "tests" / "fuzz" / "checkpoint.json");
+  return nlohmann::json::parse(in);
+}
+
+TEST(FuzzFindings, ACheckpointMissingAKeyIsAnErrorNamingTheFile) {
+  // fuzz_checkpoint: a real checkpoint without its best_x.
+  nlohmann::json j = bundledCheckpoint();
+  j.erase("best_x");
+  const std::string e = resumeError(j, test::freshTempDir("Files", "fuzz_checkpoint"));
   EXPECT_NE(e.find("checkpoint.json: unreadable checkpoint"), std::string::npos) << e;
   EXPECT_NE(e.find("best_x"), std::string::npos) << e;
 }
@@ -257,38 +265,26 @@ TEST(FuzzFindings, ACheckpointMissingAKeyIsAnErrorNamingTheFile) {
 // fuzz_checkpoint: a checkpoint whose population held a point two values short. paper-ea read past
 // its end in the next ask(); every size in an algorithm's state is now checked when it is loaded.
 TEST(FuzzFindings, ACheckpointWithAShortPointIsAnErrorNamingTheFile) {
-  std::ifstream in(kSource / "tests" / "fuzz" / "checkpoint.json");
-  const nlohmann::json original = nlohmann::json::parse(in);
+  const nlohmann::json original = bundledCheckpoint();
   const fs::path dir = test::freshTempDir("Files", "fuzz_checkpoint_short");
-  auto resumeError = [&](const nlohmann::json& j) {
-    writeText(dir / "checkpoint.json", j.dump());
-    SearchOptions o;
-    o.checkpoint = (dir / "checkpoint.json").string();
-    o.resume = true;
-    o.seed = j.at("seed").get<unsigned long long>();
-    o.population = j.at("population").get<int>();
-    o.budget_rollouts = j.at("rollouts").get<long>() + 8;
-    return test::errorOf([&] {
-      minimize(j.at("dim").get<int>(), [](const std::vector<VecX>& x, std::vector<Evaluation>& out) { out.assign(x.size(), {}); }, o);
-    });
-  };
+  auto resume = [&](const nlohmann::json& j) { return resumeError(j, dir); };
   nlohmann::json shortPoint = original;
   auto& x2 = shortPoint["state"]["x"][2];
   x2.erase(x2.end() - 2, x2.end());
-  const std::string e1 = resumeError(shortPoint);
+  const std::string e1 = resume(shortPoint);
   EXPECT_NE(e1.find("checkpoint.json: 'state': unreadable checkpoint: a point has 31 values, not 33"), std::string::npos) << e1;
   nlohmann::json fewer = original;
   fewer["state"]["f"].erase(fewer["state"]["f"].begin());
-  const std::string e2 = resumeError(fewer);
+  const std::string e2 = resume(fewer);
   EXPECT_NE(e2.find("unreadable checkpoint: the population holds 8 points, 7 values"), std::string::npos) << e2;
   // The run's own elite too (found in the second 10-minute run, after the fix above).
   nlohmann::json shortElite = original;
   ASSERT_FALSE(shortElite["elite"].empty());
   auto& ex = shortElite["elite"][0]["x"];
   ex.erase(ex.end() - 1, ex.end());
-  const std::string e3 = resumeError(shortElite);
+  const std::string e3 = resume(shortElite);
   EXPECT_NE(e3.find("unreadable checkpoint: an elite point has 32 values, not 33"), std::string::npos) << e3;
-  EXPECT_EQ(resumeError(original), "") << "the checkpoint as written resumes";
+  EXPECT_EQ(resume(original), "") << "the checkpoint as written resumes";
 }
 
 // fuzz_urdf: Unitree H1 with a sphere of radius 5.05 m where 0.05 m was meant took 9.5 s to load (its
