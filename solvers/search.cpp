@@ -34,6 +34,12 @@ VecX vecFromJson(const nlohmann::json& j, Eigen::Index n, const char* what) {
   return v;
 }
 
+// A damaged or foreign checkpoint (a key missing, a value of the wrong type or size) is the user's
+// file, not an internal error.
+[[noreturn]] void unreadableCheckpoint(const std::string& file, const char* key, const std::exception& e) {
+  throw Error(file, 0, key, std::string("unreadable checkpoint: ") + e.what());
+}
+
 nlohmann::json jsonNumber(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
 double numberFromJson(const nlohmann::json& j) {
   return j.is_null() ? std::numeric_limits<double>::infinity() : j.get<double>();
@@ -253,14 +259,12 @@ struct Driver {
   }
 
   void load(const json& j) {
-    // A foreign or damaged checkpoint (a key missing, a value of the wrong type) is the user's file,
-    // not an internal error.
     try {
       loadFields(j);
     } catch (const json::exception& e) {
-      throw Error(opt.checkpoint, 0, "", std::string("unreadable checkpoint: ") + e.what());
+      solvers::unreadableCheckpoint(opt.checkpoint, "", e);
     } catch (const std::invalid_argument& e) {
-      throw Error(opt.checkpoint, 0, "", std::string("unreadable checkpoint: ") + e.what());
+      solvers::unreadableCheckpoint(opt.checkpoint, "", e);
     }
   }
 
@@ -305,7 +309,7 @@ struct Driver {
     try {
       return json::parse(in);
     } catch (const json::exception& e) {
-      throw Error(opt.checkpoint, 0, "", std::string("unreadable checkpoint: ") + e.what());
+      solvers::unreadableCheckpoint(opt.checkpoint, "", e);
     }
   }
 };
@@ -318,9 +322,9 @@ SearchSummary runAskTell(Driver& d, std::unique_ptr<solvers::Algorithm> algo) {
       rng.load(j.at("rng").get<std::string>());
       algo->load(j.at("state"));
     } catch (const json::exception& e) {
-      throw Error(d.opt.checkpoint, 0, "state", std::string("unreadable checkpoint: ") + e.what());
+      solvers::unreadableCheckpoint(d.opt.checkpoint, "state", e);
     } catch (const std::invalid_argument& e) {
-      throw Error(d.opt.checkpoint, 0, "state", std::string("unreadable checkpoint: ") + e.what());
+      solvers::unreadableCheckpoint(d.opt.checkpoint, "state", e);
     }
   }
   if (d.opt.on_level) d.opt.on_level(d.s.level);
@@ -383,7 +387,7 @@ SearchSummary runNlopt(Driver& d, const std::string& name) {
     try {
       replay = j.at("values").get<std::vector<double>>();
     } catch (const json::exception& e) {
-      throw Error(d.opt.checkpoint, 0, "values", std::string("unreadable checkpoint: ") + e.what());
+      solvers::unreadableCheckpoint(d.opt.checkpoint, "values", e);
     }
   }
   struct Context {
