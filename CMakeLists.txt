@@ -88,6 +88,7 @@ add_library(simplan_core STATIC
   src/dynamics/energy.cpp
   src/contact/self_collision.cpp
   src/mujoco/mujoco_robot.cpp
+  src/mujoco/mujoco_record.cpp
   src/simulator/simulator.cpp
   src/simulator/recording.cpp
   src/simulator/accuracy.cpp

@@ -8,7 +8,8 @@
 //                      their hidden values (true_params.yaml for `simplan record`)
 //   applyParameters    a copy of a Model with a parameter vector applied
 //   predictLog         a rollout from the log's initial state under its q_d: the predicted signals
-//   recordExperiment   a synthetic experiment with hidden parameters, sensor noise and bias
+//   recordExperiment   a synthetic experiment with hidden parameters, sensor noise and bias (run in
+//                      simplan's simulator; recordExperimentInMujoco in MuJoCo)
 //   identify           Ceres fit of the parameters to one or more logs, with standard deviations
 //
 // The measurement model. A joint encoder reads q + offset and the servo closes its loop on that
@@ -238,5 +239,13 @@ struct RecordSpec {
 };
 ExperimentLog recordExperiment(const Model& model, const ParameterSet& set, const VecX& x_true,
                                const NoiseModel& noise, const RecordSpec& spec);
+
+// The pieces of a recorder, shared with one on another engine (mujoco_record.hpp):
+// throws Error when x_true or the targets do not fit the model;
+void checkRecordInputs(const Model& model, const ParameterSet& set, const VecX& x_true, const RecordSpec& spec);
+// a log of the spec's targets that starts at `initial` (encoder frame), every reading NaN;
+ExperimentLog unmeasuredLog(const Model& model, const RecordSpec& spec, const LogInitialState& initial);
+// the noise-free readings `clean` (rows x Channels::count) with the sensor noise added, into the log.
+void addReadings(const Model& model, const MatX& clean, const NoiseModel& noise, ExperimentLog& log);
 
 }  // namespace simplan

@@ -12,6 +12,7 @@
 #include "config/csv_reader.hpp"
 #include "simplan/error.hpp"
 #include "simplan/identify.hpp"
+#include "simplan/mujoco_record.hpp"
 #include "simplan/problem.hpp"
 #include "simplan/trajectory.hpp"
 
@@ -70,6 +71,11 @@ int runRecord(const RecordArgs& args) {
   NoiseModel noise = args.noise.empty() ? NoiseModel{} : readNoise(args.noise);
   if (args.noise_seed >= 0) noise.seed = static_cast<unsigned long long>(args.noise_seed);
   if (!(args.sample_period > 0)) throw Error("", 0, "--sample-period", "must be positive");
+  const bool mujoco = args.engine == "mujoco";
+  if (!mujoco && args.engine != "simplan")
+    throw Error("", 0, "--engine", "unknown engine '" + args.engine + "' (known: simplan, mujoco)");
+  if (mujoco && args.smoothing > 0)
+    throw Error("", 0, "--smoothing", "MuJoCo has its own contact; the smoothing is simplan's (drop one of the two)");
 
   RecordSpec spec;
   spec.start_joints = problem.start_joints;
@@ -119,7 +125,12 @@ int runRecord(const RecordArgs& args) {
     spec.targets.row(r) = q.transpose();
   }
 
-  ExperimentLog log = recordExperiment(model, truth, x_true, noise, spec);
+  if (mujoco)
+    for (const std::string& name : parametersWithoutMujocoCounterpart(truth))
+      std::cout << "note: " << args.true_params << ": '" << name
+                << "' has no counterpart in MuJoCo, whose contact is its own; it is not applied\n";
+  ExperimentLog log = mujoco ? recordExperimentInMujoco(model, truth, x_true, noise, spec)
+                             : recordExperiment(model, truth, x_true, noise, spec);
   log.csv_path = csvPathOf(args.out);
   log.sidecar_path = sidecarPathOf(args.out);
   log.robot = fs::absolute(log.robot).lexically_normal().string();
@@ -131,13 +142,15 @@ int runRecord(const RecordArgs& args) {
         << "  true_params: " << fs::absolute(args.true_params).lexically_normal().string() << "\n"
         << "  noise: " << (args.noise.empty() ? std::string("none") : fs::absolute(args.noise).lexically_normal().string()) << "\n"
         << "  noise_seed: " << noise.seed << "\n"
-        << "  dt: " << spec.sim.dt << "\n"
-        << "  contact_smoothing: " << spec.sim.contact_smoothing << "\n"
-        << "  anchor: " << (spec.sim.anchor == AnchorMode::Drag ? "drag" : "reset") << "\n";
+        << "  engine: " << args.engine << "\n"
+        << "  dt: " << spec.sim.dt << "\n";
+  if (!mujoco)
+    extra << "  contact_smoothing: " << spec.sim.contact_smoothing << "\n"
+          << "  anchor: " << (spec.sim.anchor == AnchorMode::Drag ? "drag" : "reset") << "\n";
   writeLog(log, model, extra.str());
   std::cout << "recorded " << log.rows() << " rows (" << rows * args.sample_period << " s at " << args.sample_period
             << " s) of " << (trajectory.empty() ? "the straight path of " + problem_path : trajectory) << " with "
-            << truth.size() << " hidden values\nwrote " << log.csv_path << " and " << log.sidecar_path << "\n";
+            << truth.size() << " hidden values" << (mujoco ? " in MuJoCo" : "") << "\nwrote " << log.csv_path << " and " << log.sidecar_path << "\n";
   return 0;
 }
 

@@ -165,6 +165,7 @@ struct RecordArgs {
   double sample_period = 1e-3;
   double smoothing = 0;     // contact smoothing length [m]; > 0 also drags anchors
   long long noise_seed = -1;  // < 0: noise.yaml's
+  std::string engine = "simplan";  // simplan | mujoco: which engine plays the robot
 };
 int runRecord(const RecordArgs& args);
 

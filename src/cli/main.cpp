@@ -223,6 +223,7 @@ int main(int argc, char** argv) {
       ->check(kNonNegative);
   record_cmd->add_option("--noise-seed", record.noise_seed, "seed of the noise (default: noise.yaml's)")
       ->check(kNonNegative);
+  record_cmd->add_option("--engine", record.engine, "the engine that plays the robot: simplan (default) or mujoco");
 
   simplan::cli::IdentifyArgs ident;
   auto* ident_cmd = app.add_subcommand("identify", "fit model parameters to experiment logs (Ceres)");

@@ -99,15 +99,7 @@ void channelResiduals(const Model& m, const MatX& pred, const MatX& meas, int ro
   }
 }
 
-ExperimentLog recordExperiment(const Model& model, const ParameterSet& set, const VecX& x_true,
-                               const NoiseModel& noise, const RecordSpec& spec) {
-  if (x_true.size() != set.size()) throw Error("", 0, "true parameters", "wrong number of values");
-  if (spec.targets.cols() != model.nj() || spec.targets.rows() < 1)
-    throw Error("", 0, "targets", "need at least one row of one value per moving joint");
-  const Model truth = applyParameters(model, set, x_true.data());
-  const Calibration cal = calibrationOf(model, set, x_true.data());
-  const Simulator sim(truth, spec.environment, spec.sim);
-
+ExperimentLog unmeasuredLog(const Model& model, const RecordSpec& spec, const LogInitialState& initial) {
   ExperimentLog log;
   log.robot = model.overlay_path.empty() ? model.urdf_path : model.overlay_path;
   log.sample_period = spec.sample_period;
@@ -121,32 +113,24 @@ ExperimentLog recordExperiment(const Model& model, const ParameterSet& set, cons
   if (model.left_foot >= 0 && model.right_foot >= 0)
     for (int k = 0; k < 12; ++k) log.present[Channels::foot(model, 0) + k] = 1;
   if (!model.floating_base) log.imu_frame.clear();
-
-  // Settle the start posture on the real robot, whose servos hold the commanded posture less the
-  // encoder offsets.
-  const VecX hold = spec.start_joints - cal.joint_offset;
-  SimData d(sim);
-  reset(sim, d, configurationOnGround(truth, hold, spec.start_pitch, 0), VecX::Zero(truth.nv));
-  const long n_settle = std::lround(spec.settle_time / spec.sim.dt);
-  for (long k = 0; k < n_settle; ++k) step(sim, d, hold);
-  LogInitialState init{d.q, d.v};
-  for (int j = 0; j < model.nj(); ++j) init.q[model.joints[j].q_index] += cal.joint_offset[j];
-  log.initial = init;
-
+  log.initial = initial;
   log.qd = spec.targets;
   log.time.resize(spec.targets.rows());
   for (int r = 0; r < log.rows(); ++r) log.time[r] = r * spec.sample_period;
   log.measured = MatX::Constant(log.rows(), nc, std::numeric_limits<double>::quiet_NaN());
-  MatX pred;
-  if (!predictLog(sim, log, cal, pred)) throw Error("", 0, "record", "the simulated experiment diverged");
+  return log;
+}
 
+void addReadings(const Model& model, const MatX& clean, const NoiseModel& noise, ExperimentLog& log) {
+  const int nc = Channels::count(model);
+  if (clean.rows() != log.rows() || clean.cols() != nc) throw Error("", 0, "record", "readings of the wrong size");
   std::mt19937_64 rng(noise.seed);
   std::normal_distribution<double> normal(0.0, 1.0);
   const int a = Channels::attitude(model);
   for (int r = 0; r < log.rows(); ++r) {
     for (int c = 0; c < nc; ++c) {
       if (!log.present[c]) continue;
-      double v = pred(r, c);
+      double v = clean(r, c);
       const Signal s = Channels::signalOf(model, c);
       if (s == Signal::JointAngle) v += noise.q * normal(rng);
       else if (s == Signal::ImuGyro) v += noise.imu_gyro * normal(rng);
@@ -157,10 +141,41 @@ ExperimentLog recordExperiment(const Model& model, const ParameterSet& set, cons
     if (log.present[a]) {
       Vec3 n;
       for (int k = 0; k < 3; ++k) n[k] = noise.imu_attitude * normal(rng);
-      const Vec3 rv = rotationVector(rotationFromVector(pred.row(r).segment<3>(a).transpose()) * rotationFromVector(n));
+      const Vec3 rv = rotationVector(rotationFromVector(clean.row(r).segment<3>(a).transpose()) * rotationFromVector(n));
       for (int k = 0; k < 3; ++k) log.measured(r, a + k) = rv[k];
     }
   }
+}
+
+void checkRecordInputs(const Model& model, const ParameterSet& set, const VecX& x_true, const RecordSpec& spec) {
+  if (x_true.size() != set.size()) throw Error("", 0, "true parameters", "wrong number of values");
+  if (spec.targets.cols() != model.nj() || spec.targets.rows() < 1)
+    throw Error("", 0, "targets", "need at least one row of one value per moving joint");
+}
+
+ExperimentLog recordExperiment(const Model& model, const ParameterSet& set, const VecX& x_true,
+                               const NoiseModel& noise, const RecordSpec& spec) {
+  checkRecordInputs(model, set, x_true, spec);
+  const Model truth = applyParameters(model, set, x_true.data());
+  const Calibration cal = calibrationOf(model, set, x_true.data());
+  const Simulator sim(truth, spec.environment, spec.sim);
+
+  // Settle the start posture on the real robot, whose servos hold the commanded posture less the
+  // encoder offsets.
+  const VecX hold = spec.start_joints - cal.joint_offset;
+  SimData d(sim);
+  reset(sim, d, configurationOnGround(truth, hold, spec.start_pitch, 0), VecX::Zero(truth.nv));
+  const long n_settle = std::lround(spec.settle_time / spec.sim.dt);
+  for (long k = 0; k < n_settle; ++k) step(sim, d, hold);
+  LogInitialState init{d.q, d.v};
+  for (int j = 0; j < model.nj(); ++j) init.q[model.joints[j].q_index] += cal.joint_offset[j];
+
+  // The clean readings are the fit's own prediction at the hidden values, so that a noise-free log
+  // is reproduced exactly.
+  ExperimentLog log = unmeasuredLog(model, spec, init);
+  MatX clean;
+  if (!predictLog(sim, log, cal, clean)) throw Error("", 0, "record", "the simulated experiment diverged");
+  addReadings(model, clean, noise, log);
   return log;
 }
 
