@@ -7,6 +7,7 @@
 #include <fstream>
 
 #include "simplan/dynamics.hpp"
+#include "simplan/error.hpp"
 #include "simplan/robot_loader.hpp"
 #include "simplan/simulator.hpp"
 #include "test_util.hpp"
@@ -20,25 +21,26 @@ constexpr double kG = 9.81;
 
 // A one-link floating robot with the given collision element and contact parameters.
 Model oneBody(const std::string& name, const std::string& geometry, double mass, const std::string& inertia,
-              const std::string& contact, double spacing) {
+              const std::string& contact, double spacing, const std::string& law = "") {
   const fs::path dir = fs::temp_directory_path() / ("simplan_sim_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   std::ofstream(dir / (name + ".urdf")) << "<robot name=\"" << name << "\"><link name=\"body\"><inertial><mass value=\""
                                         << mass << "\"/>" << inertia << "</inertial><collision><geometry>" << geometry
                                         << "</geometry></collision></link></robot>\n";
   std::ofstream(dir / (name + ".yaml")) << "urdf: " << name << ".urdf\ngeometry: {spacing: " << spacing
-                                        << "}\ncontact:\n  default: " << contact << "\n";
+                                        << "}\ncontact:\n  default: " << contact << "\n"
+                                        << (law.empty() ? "" : "  law: " + law + "\n");
   return loadRobot((dir / (name + ".yaml")).string());
 }
 
-Model box(double mass, const Vec3& size, const std::string& contact, double spacing) {
+Model box(double mass, const Vec3& size, const std::string& contact, double spacing, const std::string& law = "") {
   const double ix = mass / 12 * (size.y() * size.y() + size.z() * size.z());
   const double iy = mass / 12 * (size.x() * size.x() + size.z() * size.z());
   const double iz = mass / 12 * (size.x() * size.x() + size.y() * size.y());
   std::ostringstream g, in;
   g << "<box size=\"" << size.x() << " " << size.y() << " " << size.z() << "\"/>";
   in << "<inertia ixx=\"" << ix << "\" iyy=\"" << iy << "\" izz=\"" << iz << "\" ixy=\"0\" ixz=\"0\" iyz=\"0\"/>";
-  return oneBody("box", g.str(), mass, in.str(), contact, spacing);
+  return oneBody("box", g.str(), mass, in.str(), contact, spacing, law);
 }
 
 VecX placed(const Model& m, const Vec3& p, const Mat3& R = Mat3::Identity()) {
@@ -65,6 +67,68 @@ TEST(Simulator, BoxSettlesAtWeightOverStiffness) {
   EXPECT_NEAR(depth, 10.0 * kG / (9 * 1.0e4), 1e-9);
   EXPECT_EQ(d.sensors.touching, 9);
   EXPECT_EQ(d.sensors.sticking, 9);
+}
+
+// The patch law: a body's contact stiffness is its own, not its vertices'. Resting flat, every
+// bottom vertex is pressed in equally, so the box sinks m g / kp whether its bottom face has 9
+// vertices or 441, with the exact law and with the smoothed one; the vertex law sinks m g / (n kp).
+// (The vertex law is checked exactly only: on 441 vertices it sinks a fifth of the smoothing length.)
+TEST(Simulator, APatchSinksTheSameHoweverFinelyItIsSampled) {
+  const double mass = 10, kp = 1.0e5;
+  const std::string params = "{kp: 1.0e5, kd: 2000, kp_h: 1.0e5, kd_h: 2000, mu: 0.8}";
+  for (const double spacing : {0.1, 0.02, 0.01}) {
+    const int n = static_cast<int>(std::lround(0.2 / spacing)) + 1;  // per side of the bottom face
+    for (const double eps : {0.0, 1e-5}) {
+      SCOPED_TRACE(testing::Message() << "spacing " << spacing << ", smoothing " << eps);
+      for (const char* law : {"patch", "vertex"}) {
+        if (eps > 0 && std::string(law) == "vertex") continue;
+        const Model m = box(mass, Vec3(0.2, 0.2, 0.1), params, spacing, law);
+        SimOptions o;
+        o.contact_smoothing = eps;
+        if (eps > 0) o.anchor = AnchorMode::Drag;
+        const Simulator sim(m, Environment::flatGround(), o);
+        SimData d(sim);
+        reset(sim, d, placed(m, Vec3(0, 0, 0.05)), VecX::Zero(m.nv));
+        for (int k = 0; k < 3000; ++k) step(sim, d, VecX());
+        const double depth = -(d.q[2] - 0.05);
+        const double expected = std::string(law) == "patch" ? mass * kG / kp : mass * kG / (n * n * kp);
+        EXPECT_NEAR(depth, expected, eps > 0 ? 2 * eps : 1e-9) << law;
+        EXPECT_EQ(d.sensors.touching, n * n) << law;
+      }
+    }
+  }
+}
+
+// Dropped from 2 cm, the patch's impact does not depend on the sampling either: the deepest sink and
+// the peak force of 9 and 441 vertices agree, where the vertex law's differ by their count.
+TEST(Simulator, APatchDroppedOnTheGroundHitsTheSameHoweverFinelyItIsSampled) {
+  std::vector<double> deepest, peak;
+  for (const double spacing : {0.1, 0.01}) {
+    const Model m = box(10, Vec3(0.2, 0.2, 0.1), "{kp: 1.0e5, kd: 2000, kp_h: 1.0e5, kd_h: 2000, mu: 0.8}", spacing, "patch");
+    const Simulator sim(m, Environment::flatGround());
+    SimData d(sim);
+    reset(sim, d, placed(m, Vec3(0, 0, 0.07)), VecX::Zero(m.nv));
+    double low = 1, top = 0;
+    for (int k = 0; k < 1000; ++k) {
+      step(sim, d, VecX());
+      ASSERT_TRUE(d.q.allFinite());
+      low = std::min(low, d.q[2]), top = std::max(top, d.sensors.contact_force);
+    }
+    deepest.push_back(0.05 - low), peak.push_back(top);
+  }
+  EXPECT_GT(deepest[0], 0);
+  EXPECT_NEAR(deepest[1], deepest[0], 0.02 * deepest[0]);
+  EXPECT_NEAR(peak[1], peak[0], 0.02 * peak[0]);
+}
+
+TEST(Simulator, AnUnknownContactLawIsAnErrorNamingTheKey) {
+  try {
+    box(1, Vec3(0.2, 0.2, 0.1), "{kp: 1.0e4}", 0.1, "springy");
+    FAIL() << "an unknown law must be refused";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("box.yaml:"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("'contact.law': unknown law 'springy'"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Simulator, BlockSticksBelowFrictionAngleAndSlidesAbove) {

@@ -103,6 +103,17 @@ struct ContactGroup {
   ContactParams params;
 };
 
+// How a body's vertices share its contact stiffness and damping.
+//  - Vertex: every vertex is a spring and damper of its own (ContactParams per vertex), so a body's
+//    stiffness grows with the number of its vertices that touch: a foot on the two vertices of its
+//    toe edge is ten times softer than on the twenty of its sole.
+//  - Patch: ContactParams are the body's whole contact patch. Vertex i of the body's touching
+//    vertices takes the fraction w_i = d_i / sum_j d_j of them (d: penetration depth), so a patch
+//    pressed in evenly by d carries kp d however many vertices it has, a vertex that starts or stops
+//    touching (d = 0) changes nothing abruptly, and the body's stiffness never exceeds 2 kp.
+enum class ContactLaw { Vertex, Patch };
+const char* toString(ContactLaw law);  // "vertex", "patch"
+
 // What the URDF itself says, counted before any merging: for `simplan info` and for tests.
 struct UrdfCounts {
   int links = 0;
@@ -132,6 +143,7 @@ struct Model {
   std::vector<int> vertex_frame; // (nvertex) the URDF link whose collision geometry made it
   std::vector<int> vertex_group; // (nvertex) index into contact_groups
   std::vector<ContactGroup> contact_groups;  // group 0 is "default"
+  ContactLaw contact_law = ContactLaw::Vertex;
   std::vector<Vec3> jvertices;   // (nvertex) derived by finalize(): vertices in their body's joint frame
   std::vector<VertexCluster> clusters;  // grouped by body (Body::cluster_begin)
 

@@ -123,7 +123,13 @@ Overlay readOverlay(const std::string& path) {
   }
 
   if (const auto c = root["contact"]) {
-    r.checkKeys(c, "contact", {"default", "groups"});
+    r.checkKeys(c, "contact", {"law", "default", "groups"});
+    if (c["law"]) {
+      const std::string law = r.toString(c["law"], "contact.law");
+      if (law == "vertex") o.contact_law = ContactLaw::Vertex;
+      else if (law == "patch") o.contact_law = ContactLaw::Patch;
+      else r.fail(c["law"], "contact.law", "unknown law '" + law + "' (known: vertex, patch)");
+    }
     if (c["default"]) readContact(r, c["default"], "contact.default", o.contact_default, false);
     if (const auto g = c["groups"]) {
       r.requireMap(g, "contact.groups");

@@ -67,6 +67,7 @@ struct Overlay {
   std::string left_foot, right_foot;
   int feet_line = 0;
   OverlayContact contact_default;
+  std::optional<ContactLaw> contact_law;
   std::vector<OverlayContactGroup> contact_groups;
   std::vector<OverlayPosture> postures;
   std::vector<std::string> env_collision_links;  // patterns

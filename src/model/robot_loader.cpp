@@ -495,6 +495,7 @@ Model Loader::load() {
 
   // Contact vertices, grouped by body.
   m_.contact_groups.push_back({"default", overlay_ ? overlay_->contact_default.applyTo({}) : ContactParams{}});
+  if (overlay_ && overlay_->contact_law) m_.contact_law = *overlay_->contact_law;
   for (int b = 0; b < m_.nbody(); ++b) {
     Body& body = m_.bodies[b];
     body.vertex_begin = m_.nvertex();

@@ -216,6 +216,7 @@ void contactForces(const Simulator& sim, SimData& d) {
   const double lift = Smooth ? kSmoothReach * eps : 0.0;
   const Environment& env = sim.environment();
   const bool drag = sim.options().anchor == AnchorMode::Drag;
+  const bool patch = m.contact_law == ContactLaw::Patch;
   const std::vector<char>& env_vertex = sim.envCollisionVertex();
   const double* jx = sim.jvertexAxis(0);
   const double* jy = sim.jvertexAxis(1);
@@ -266,6 +267,27 @@ void contactForces(const Simulator& sim, SimData& d) {
     Mat6& C = d.damping_dtC[b];
     bool any = false;
     unsigned near4 = 0;
+    // The patch law shares the body's contact among its vertices by depth, so it needs the sum of
+    // their depths (smoothed as the force is) before any force: the same tests as the loop below.
+    double patch_sum = 0;
+    if (patch) {
+      for (int ci = body.cluster_begin; ci < body.cluster_end; ++ci) {
+        const VertexCluster& cl = m.clusters[ci];
+        const bool near_box = !env.boxes.empty() && sphereNearBoxes(env, X * cl.jcenter, cl.radius + lift);
+        for (int c0 = cl.begin; c0 < cl.end; c0 += kChunk) {
+          const int n_chunk = std::min(kChunk, cl.end - c0);
+          const ChunkArray plane_depth = near_box ? ChunkArray::Constant(kFar)
+                                                  : planeDepths(jx + c0, jy + c0, jz + c0, plane_n.data(), plane_o.data(), np);
+          if (!(plane_depth.maxCoeff() > 0)) continue;
+          for (int k = 0; k < n_chunk; ++k) {
+            if (!(plane_depth[k] > 0)) continue;
+            Vec3 n = normal0;
+            const double depth = near_box || np > 1 ? penetration(env, X * m.jvertices[c0 + k], n) : plane_depth[k] - lift;
+            if (depth > -lift) patch_sum += Smooth ? eps * softplus(depth / eps) : depth;
+          }
+        }
+      }
+    }
     for (int ci = body.cluster_begin; ci < body.cluster_end; ++ci) {
       const VertexCluster& cl = m.clusters[ci];
       const int j = (ci - body.cluster_begin) & 3;
@@ -311,7 +333,15 @@ void contactForces(const Simulator& sim, SimData& d) {
             C.setZero();
           }
           cluster_any = true;
-          const ContactParams& cp = m.contact_groups[m.vertex_group[i]].params;
+          const ContactParams* group_cp = &m.contact_groups[m.vertex_group[i]].params;
+          ContactParams share;
+          if (patch) {
+            const double wgt = (Smooth ? eps * softplus(depth / eps) : depth) / patch_sum;
+            share = *group_cp;
+            share.kp *= wgt, share.kd *= wgt, share.kp_h *= wgt, share.kd_h *= wgt;
+            group_cp = &share;
+          }
+          const ContactParams& cp = *group_cp;
           const Vec3 vel = vo + w.cross(x);
           const double vn = n.dot(vel);
           if constexpr (Smooth) {
