@@ -15,6 +15,7 @@
 #include <glog/logging.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -237,7 +238,36 @@ std::array<double, kSignalCount> signalRms(const Model& m, const RolloutCache& c
 
 const char* kUnits[] = {"rad", "rad", "rad/s", "N", "N m"};
 
+// The weighted residuals at the cache's point, one series per log and channel in row order.
+std::vector<VecX> residualSeries(const RolloutCache& cache, const std::vector<Layout>& layout, int nc) {
+  std::vector<VecX> out;
+  for (size_t e = 0; e < layout.size(); ++e) {
+    const VecX& r = cache.r(static_cast<int>(e));
+    std::vector<std::vector<double>> by_channel(nc);
+    for (Eigen::Index k = 0; k < r.size(); ++k)
+      if (layout[e].weight[k] != 0) by_channel[layout[e].channel[k]].push_back(r[k]);
+    for (const auto& v : by_channel)
+      if (v.size() > 1) out.push_back(Eigen::Map<const VecX>(v.data(), static_cast<Eigen::Index>(v.size())));
+  }
+  return out;
+}
+
 }  // namespace
+
+double correlationTime(const std::vector<VecX>& series) {
+  double num = 0, den = 0, cap = 1;
+  for (const VecX& r : series) {
+    const Eigen::Index L = static_cast<Eigen::Index>(std::sqrt(static_cast<double>(r.size())));
+    if (L < 2) continue;
+    for (Eigen::Index b = 0; b + L <= r.size(); b += L) {
+      const double sum = r.segment(b, L).sum();  // L mean
+      num += sum * sum;                          // L^2 mean^2
+      den += r.segment(b, L).squaredNorm();
+    }
+    cap = std::max(cap, static_cast<double>(L));
+  }
+  return den > 0 ? std::clamp(num / den, 1.0, cap) : 1.0;
+}
 
 IdentifySummary identify(const Model& model, const std::vector<ExperimentLog>& logs, const ParameterSet& set,
                          const IdentifyOptions& o) {
@@ -387,7 +417,12 @@ IdentifySummary identify(const Model& model, const std::vector<ExperimentLog>& l
       // (reduced chi-square) corrects that guess.
       const long m = count + static_cast<long>(with_prior.size());
       const double s2 = m > P ? 2.0 * cs.final_cost / (m - P) : 1.0;
-      for (int i = 0; i < P; ++i) stdev[i] = span[i] * std::sqrt(std::max(0.0, C(i, i) * s2));
+      // Gauss-Newton takes every residual for an independent sample. Model error leaves residuals
+      // that drift slowly, so that thousands of rows carry the information of far fewer: their
+      // correlation time multiplies the variance.
+      s.reduced_chi2 = s2;
+      s.correlation_time = correlationTime(residualSeries(cache, layout, nc));
+      for (int i = 0; i < P; ++i) stdev[i] = span[i] * std::sqrt(std::max(0.0, C(i, i) * s2 * s.correlation_time));
     } else {
       // Name the parameters the logs do not move at all (zero Jacobian columns), the usual cause.
       std::string unmoved;
@@ -430,6 +465,19 @@ std::string IdentifySummary::report() const {
     o << buf;
   }
   if (!covariance_message.empty()) o << covariance_message << "\n";
+  if (reduced_chi2 >= 0) {
+    std::snprintf(buf, sizeof buf,
+                  "std: residuals %.3g times the readings' sigmas (reduced chi-square %.3g), correlated over %.3g "
+                  "samples (the variance times that)\n",
+                  std::sqrt(reduced_chi2), reduced_chi2, correlation_time);
+    o << buf;
+    if (reduced_chi2 > 4)
+      o << "std: the sensor noise explains less than half of the residuals; model error dominates them, and "
+           "the std assume it is random: take them as a lower bound\n";
+    if (termination.rfind("CONVERGENCE", 0) != 0)
+      o << "std: Ceres stopped before it converged; the fitted values can be farther from the best fit than "
+           "the std say\n";
+  }
   o << "residual RMS (unweighted)         before           after\n";
   for (int k = 0; k < kSignalCount; ++k) {
     if (rms_before[k] < 0) continue;
@@ -476,6 +524,12 @@ void writeIdentified(const std::string& path, const IdentifySummary& s, const st
   y << YAML::EndMap;
   y << YAML::Key << "residuals" << YAML::Value << s.residuals;
   y << YAML::Key << "covariance" << YAML::Value << (s.covariance_message.empty() ? "ok" : s.covariance_message);
+  if (s.reduced_chi2 >= 0) {
+    y << YAML::Key << "std_accounts_for" << YAML::Value << YAML::Flow << YAML::BeginMap;
+    y << YAML::Key << "reduced_chi2" << YAML::Value << s.reduced_chi2;
+    y << YAML::Key << "correlation_time" << YAML::Value << s.correlation_time;
+    y << YAML::EndMap;
+  }
   y << YAML::Key << "ceres" << YAML::Value << YAML::BeginMap;
   y << YAML::Key << "termination" << YAML::Value << s.termination;
   y << YAML::Key << "usable" << YAML::Value << s.usable;

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <functional>
 #include <fstream>
+#include <random>
 #include <sstream>
 
 #include "simplan/error.hpp"
@@ -367,6 +368,48 @@ TEST(Identify, StandardDeviationsShrinkWithMoreData) {
     // Three times the data: about 1/sqrt(3) of the spread.
     EXPECT_LT(three.estimates[i].std, 0.75 * one.estimates[i].std) << cfg.params.params[i].name;
   }
+}
+
+// The correlation time against closed forms: white noise 1, an AR(1) process with coefficient a
+// (1 + a) / (1 - a), a constant bias the block length (every sample of a block is the same).
+TEST(Identify, CorrelationTimeMatchesClosedForms) {
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  const int n = 40000;  // blocks of 200
+  std::vector<VecX> white(4, VecX(n)), ar(4, VecX(n)), bias(1, VecX::Constant(n, 0.3));
+  const double a = 0.8;
+  for (int s = 0; s < 4; ++s) {
+    double x = 0;
+    for (int t = 0; t < n; ++t) {
+      white[s][t] = normal(rng);
+      x = a * x + normal(rng);
+      ar[s][t] = x;
+    }
+  }
+  EXPECT_NEAR(correlationTime(white), 1.0, 0.15);
+  EXPECT_NEAR(correlationTime(ar), (1 + a) / (1 - a), 0.15 * (1 + a) / (1 - a));
+  EXPECT_NEAR(correlationTime(bias), 200.0, 1e-9);
+  EXPECT_EQ(correlationTime({}), 1.0);
+}
+
+// Model error leaves residuals correlated in time, which the standard deviations take into account: a
+// log recorded with the exact contact law and fitted with the smoothed one shows a correlation time
+// well above that of a log recorded with the very law of the fit.
+TEST(Identify, StandardDeviationsGrowWithTheResidualsCorrelationInTime) {
+  const Model& m = biped();
+  VecX xt;
+  const ParameterSet truth = hidden(kNoisyTruth, xt);
+  IdentifyConfig cfg = config(kNoisyParams, kNoisySignals);
+  useSmoothSim(cfg.options);
+  const ExperimentLog same = recordExperiment(m, truth, xt, realisticNoise(3), squat(m, 0.6));
+  const ExperimentLog exact = recordExperiment(m, truth, xt, realisticNoise(3), squat(m, 0.6, 0.002, 0.0));
+  const IdentifySummary a = identify(m, {same}, cfg.params, cfg.options);
+  const IdentifySummary b = identify(m, {exact}, cfg.params, cfg.options);
+  std::printf("correlation time: same law %.3g, exact-law log %.3g; reduced chi-square %.3g, %.3g\n", a.correlation_time,
+              b.correlation_time, a.reduced_chi2, b.reduced_chi2);
+  EXPECT_LT(a.correlation_time, 1.5) << a.report();
+  EXPECT_GT(b.correlation_time, 3.0) << b.report();
+  EXPECT_GT(b.reduced_chi2, a.reduced_chi2);
 }
 
 // Spikes on one force channel (a loose connector, say): a robust loss keeps them from pulling the fit.

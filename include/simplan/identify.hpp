@@ -207,12 +207,24 @@ struct IdentifySummary {
   std::string termination;                   // Ceres' termination type and message
   std::string ceres_brief, ceres_full;
   std::string covariance_message;            // why standard deviations are missing, or ""
+  // What the standard deviations account for beyond Gauss-Newton: the residuals' reduced chi-square
+  // (their scatter against the readings' sigmas), and their correlation time tau in samples, by
+  // which the variance is multiplied (tau samples in a row carry about one sample's information).
+  // -1 and 1 when not computed.
+  double reduced_chi2 = -1, correlation_time = 1;
   std::string brief() const;
   std::string report() const;
 };
 
 IdentifySummary identify(const Model& model, const std::vector<ExperimentLog>& logs, const ParameterSet& params,
                          const IdentifyOptions& options);
+
+// The integrated correlation time of residual series (one channel of one log each, in time order),
+// pooled, by batch means: each series of n samples cut into blocks of L = floor(sqrt(n)), and
+// tau = sum over blocks of L^2 mean^2 / sum of r^2. About 1 for white noise, about the length of a
+// drift for the slow error that a model leaves (a bias counts as fully correlated); at most L, at
+// least 1; 1 when there is nothing to measure.
+double correlationTime(const std::vector<VecX>& series);
 
 // identified.yaml (docs/formats.md). `truth`, when given, adds each parameter's error.
 void writeIdentified(const std::string& path, const IdentifySummary& s, const std::vector<std::string>& logs,
