@@ -21,4 +21,7 @@ solver:
   max_iterations: 50
   fd_step: 1.0e-3            # of each range: smaller steps see the contact law's roughness
   loss: none
-simulation: {dt: 0.001, contact_smoothing: 0.002, anchor: drag}
+# The logs come from the exact contact law. Fitted with it smoothed over 2 mm, the trunk mass came out
+# 36% low and the knee offset with the wrong sign; over 0.5 mm every value within 4.5%; over 0.2 mm
+# within 3.5% (problems/identify/README.md).
+simulation: {dt: 0.001, contact_smoothing: 0.0002, anchor: drag}

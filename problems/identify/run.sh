@@ -14,12 +14,13 @@ start=$(date +%s)
 # The sit-down: the first 2 s of a short stage-1 search's best motion of ../sit_down.yaml, kept
 # as sit_down_targets.csv (q_d every 10 ms) so that the example does not change with the planner.
 # The robot bends its knees and comes down onto its knee pads; feet and knees slide. Two
-# repetitions, each with its own sensor noise. The log and the fit both use the smoothed contact law
-# (2 mm), so rollouts are smooth in the parameters.
+# repetitions, each with its own sensor noise. The "real" robot runs the exact contact law, as a
+# planned motion does; the fit uses the law smoothed over 0.2 mm (ident.yaml), so that its rollouts
+# are smooth in the parameters while staying close to the exact law.
 for seed in 1 2; do
   "$bin" record "$root/problems/sit_down.yaml" --targets "$here/sit_down_targets.csv" \
     --true-params "$here/true_params.yaml" --noise "$here/noise.yaml" --noise-seed $seed \
-    --duration 2.0 --smoothing 0.002 --out "$out/sit_down_$seed.csv"
+    --duration 2.0 --out "$out/sit_down_$seed.csv"
 done
 
 "$bin" identify "$out/sit_down_1.csv" "$out/sit_down_2.csv" --params "$here/ident.yaml" --truth "$here/true_params.yaml" \
