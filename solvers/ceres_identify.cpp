@@ -269,8 +269,56 @@ double correlationTime(const std::vector<VecX>& series) {
   return den > 0 ? std::clamp(num / den, 1.0, cap) : 1.0;
 }
 
+namespace {
+
+IdentifySummary identifyOnce(const Model& model, const std::vector<ExperimentLog>& logs, const ParameterSet& set,
+                             const IdentifyOptions& o);
+
+}  // namespace
+
 IdentifySummary identify(const Model& model, const std::vector<ExperimentLog>& logs, const ParameterSet& set,
                          const IdentifyOptions& o) {
+  if (o.smoothing_schedule.empty()) return identifyOnce(model, logs, set, o);
+  ParameterSet from = set;
+  IdentifySummary best;
+  long rollouts = 0;
+  double seconds = 0;
+  int iterations = 0;
+  std::vector<std::string> stages;
+  std::array<double, kSignalCount> rms_before{};
+  double initial_cost = -1;
+  for (size_t k = 0; k < o.smoothing_schedule.size(); ++k) {
+    IdentifyOptions stage = o;
+    stage.sim.contact_smoothing = o.smoothing_schedule[k];
+    stage.smoothing_schedule.clear();
+    IdentifySummary s = identifyOnce(model, logs, from, stage);
+    const VecX last = s.x;
+    if (k == 0) rms_before = s.rms_before, initial_cost = s.initial_cost;
+    rollouts += s.rollouts, seconds += s.wall_seconds, iterations += s.iterations;
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "smoothing %.3g mm: cost %.6g -> %.6g in %d iterations", 1e3 * stage.sim.contact_smoothing,
+                  s.initial_cost, s.final_cost, s.iterations);
+    stages.push_back(buf);
+    if (k == 0 || s.final_cost < best.final_cost) {
+      best = std::move(s);
+      best.smoothing = stage.sim.contact_smoothing;
+    }
+    // The next fit starts where this one ended (the priors keep their own means).
+    for (int i = 0; i < from.size(); ++i) from.params[i].initial = last[i];
+  }
+  // Report against the robot's own values and the whole schedule's work.
+  for (int i = 0; i < set.size(); ++i) best.estimates[i].initial = set.params[i].initial;
+  best.rms_before = rms_before;
+  best.initial_cost = initial_cost;
+  best.rollouts = rollouts, best.wall_seconds = seconds, best.iterations = iterations;
+  best.stages = std::move(stages);
+  return best;
+}
+
+namespace {
+
+IdentifySummary identifyOnce(const Model& model, const std::vector<ExperimentLog>& logs, const ParameterSet& set,
+                             const IdentifyOptions& o) {
   if (const std::string why = o.validate(); !why.empty()) throw Error("", 0, "identify options", why);
   if (logs.empty()) throw Error("", 0, "logs", "no log to fit");
   if (set.size() == 0) throw Error(set.path, 0, "parameters", "no parameter to fit");
@@ -448,6 +496,8 @@ IdentifySummary identify(const Model& model, const std::vector<ExperimentLog>& l
   return s;
 }
 
+}  // namespace
+
 std::string IdentifySummary::brief() const {
   char buf[256];
   std::snprintf(buf, sizeof buf, "%d iterations, cost %.6g -> %.6g, %ld rollouts in %.1f s, %s", iterations,
@@ -465,6 +515,12 @@ std::string IdentifySummary::report() const {
     o << buf;
   }
   if (!covariance_message.empty()) o << covariance_message << "\n";
+  for (const std::string& line : stages) o << "continuation: " << line << "\n";
+  if (!stages.empty()) {
+    std::snprintf(buf, sizeof buf, "continuation: kept the fit with smoothing %.3g mm, whose law explains the logs best\n",
+                  1e3 * smoothing);
+    o << buf;
+  }
   if (reduced_chi2 >= 0) {
     std::snprintf(buf, sizeof buf,
                   "std: residuals %.3g times the readings' sigmas (reduced chi-square %.3g), correlated over %.3g "
@@ -524,6 +580,12 @@ void writeIdentified(const std::string& path, const IdentifySummary& s, const st
   y << YAML::EndMap;
   y << YAML::Key << "residuals" << YAML::Value << s.residuals;
   y << YAML::Key << "covariance" << YAML::Value << (s.covariance_message.empty() ? "ok" : s.covariance_message);
+  if (!s.stages.empty()) {
+    y << YAML::Key << "continuation" << YAML::Value << YAML::BeginMap;
+    y << YAML::Key << "kept_smoothing" << YAML::Value << s.smoothing;
+    y << YAML::Key << "fits" << YAML::Value << s.stages;
+    y << YAML::EndMap;
+  }
   if (s.reduced_chi2 >= 0) {
     y << YAML::Key << "std_accounts_for" << YAML::Value << YAML::Flow << YAML::BeginMap;
     y << YAML::Key << "reduced_chi2" << YAML::Value << s.reduced_chi2;

@@ -412,6 +412,34 @@ TEST(Identify, StandardDeviationsGrowWithTheResidualsCorrelationInTime) {
   EXPECT_GT(b.reduced_chi2, a.reduced_chi2);
 }
 
+// A smoothing schedule fits each length in turn from the last one's result and keeps the law that
+// explains the logs best: on a log of the 2 mm law, the 2 mm fit; on a log of the exact law, the
+// sharpest. Either way the kept fit is the schedule's lowest cost.
+TEST(Identify, ASmoothingScheduleKeepsTheLawThatExplainsTheLogBest) {
+  const Model& m = biped();
+  VecX xt;
+  const ParameterSet truth = hidden(kNoisyTruth, xt);
+  IdentifyConfig cfg = config(kNoisyParams, kNoisySignals + std::string("simulation: {contact_smoothing: [0.002, 0.0002], anchor: drag}\n"));
+  ASSERT_EQ(cfg.options.smoothing_schedule, (std::vector<double>{0.002, 0.0002}));
+  cfg.options.threads = 2;
+  for (const double law : {0.002, 0.0}) {
+    SCOPED_TRACE(law);
+    const ExperimentLog log = recordExperiment(m, truth, xt, realisticNoise(3), squat(m, 0.6, 0.002, law));
+    const IdentifySummary s = identify(m, {log}, cfg.params, cfg.options);
+    ASSERT_EQ(s.stages.size(), 2u) << s.report();
+    EXPECT_EQ(s.smoothing, law > 0 ? 0.002 : 0.0002) << s.report();
+    // On the 2 mm log the kept fit is the first, which a single 2 mm fit from the robot's values repeats.
+    if (law > 0) {
+      IdentifyOptions one = cfg.options;
+      one.smoothing_schedule.clear();
+      one.sim.contact_smoothing = 0.002;
+      EXPECT_EQ(identify(m, {log}, cfg.params, one).final_cost, s.final_cost);
+    }
+    for (int i = 0; i < truth.size(); ++i)
+      EXPECT_EQ(s.estimates[i].initial, cfg.params.params[i].initial) << "the report starts from the robot's values";
+  }
+}
+
 // Spikes on one force channel (a loose connector, say): a robust loss keeps them from pulling the fit.
 TEST(Identify, RobustLossResistsOutliers) {
   const Model& m = biped();

@@ -157,6 +157,10 @@ struct IdentifyOptions {
   // The simulator the fit's rollouts use. The log should have been recorded with the same dt; a
   // contact_smoothing > 0 (with AnchorMode::Drag) makes rollouts smooth in the parameters.
   SimOptions sim;
+  // Smoothing lengths fitted in turn, each fit starting from the last one's result (continuation
+  // from a smooth law to a sharp one); the fit whose cost is lowest, the law that explains the logs
+  // best, is the result. Empty: sim.contact_smoothing alone.
+  std::vector<double> smoothing_schedule;
   // Residual weights per Signal: residual = weight (predicted - measured); 1/sigma of the reading.
   std::array<double, kSignalCount> weights{573.0, 57.3, 57.3, 0.05, 1.0};
   int residual_every = 1;       // rows used: every N-th
@@ -212,6 +216,9 @@ struct IdentifySummary {
   // which the variance is multiplied (tau samples in a row carry about one sample's information).
   // -1 and 1 when not computed.
   double reduced_chi2 = -1, correlation_time = 1;
+  // With a smoothing schedule: the smoothing of the fit kept, and one line per fit of the schedule.
+  double smoothing = -1;
+  std::vector<std::string> stages;
   std::string brief() const;
   std::string report() const;
 };

@@ -351,7 +351,18 @@ IdentifyConfig readIdentifyConfig(const std::string& path, const Model& m) {
   if (const auto s = root["simulation"]) {
     r.checkKeys(s, "simulation", {"dt", "contact_smoothing", "anchor"});
     if (s["dt"]) o.sim.dt = r.toDouble(s["dt"], "simulation.dt");
-    if (s["contact_smoothing"]) o.sim.contact_smoothing = r.toDouble(s["contact_smoothing"], "simulation.contact_smoothing");
+    if (const auto c = s["contact_smoothing"]; c && c.IsSequence()) {
+      // A schedule: fitted in turn, from smooth to sharp (IdentifyOptions::smoothing_schedule).
+      if (c.size() == 0) r.fail(c, "simulation.contact_smoothing", "an empty list: give one length or several");
+      for (const auto& v : c) {
+        const double eps = r.toDouble(v, "simulation.contact_smoothing");
+        if (!(eps >= 0)) r.fail(v, "simulation.contact_smoothing", "must not be negative");
+        o.smoothing_schedule.push_back(eps);
+      }
+      o.sim.contact_smoothing = o.smoothing_schedule.front();
+    } else if (c) {
+      o.sim.contact_smoothing = r.toDouble(c, "simulation.contact_smoothing");
+    }
     if (s["anchor"]) {
       const std::string a = r.toString(s["anchor"], "simulation.anchor");
       if (a == "reset") o.sim.anchor = AnchorMode::Reset;
