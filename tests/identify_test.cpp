@@ -335,6 +335,20 @@ const char* kNoisySignals =
     "signals: {q: {sigma: 0.001745}, imu_attitude: {sigma: 0.01745}, imu_gyro: {sigma: 0.01745},"
     " foot_force: {sigma: 10}, foot_moment: {sigma: 1}}\n";
 
+// The noisy fits' shared set-up: the hidden values and the fit's configuration, smoothed law.
+struct NoisyFit {
+  VecX xt;
+  ParameterSet truth;
+  IdentifyConfig cfg;
+};
+NoisyFit noisyFit() {
+  NoisyFit f;
+  f.truth = hidden(kNoisyTruth, f.xt);
+  f.cfg = config(kNoisyParams, kNoisySignals);
+  useSmoothSim(f.cfg.options);
+  return f;
+}
+
 TEST(Identify, RealisticNoiseStaysWithinThreePercent) {
   const Model& m = biped();
   VecX xt;
@@ -353,10 +367,7 @@ TEST(Identify, RealisticNoiseStaysWithinThreePercent) {
 
 TEST(Identify, StandardDeviationsShrinkWithMoreData) {
   const Model& m = biped();
-  VecX xt;
-  const ParameterSet truth = hidden(kNoisyTruth, xt);
-  IdentifyConfig cfg = config(kNoisyParams, kNoisySignals);
-  useSmoothSim(cfg.options);
+  auto [xt, truth, cfg] = noisyFit();
   const RecordSpec spec = squat(m, 0.6);
   const ExperimentLog a = recordExperiment(m, truth, xt, realisticNoise(5), spec);
   const ExperimentLog b = recordExperiment(m, truth, xt, realisticNoise(6), spec);
@@ -397,10 +408,7 @@ TEST(Identify, CorrelationTimeMatchesClosedForms) {
 // well above that of a log recorded with the very law of the fit.
 TEST(Identify, StandardDeviationsGrowWithTheResidualsCorrelationInTime) {
   const Model& m = biped();
-  VecX xt;
-  const ParameterSet truth = hidden(kNoisyTruth, xt);
-  IdentifyConfig cfg = config(kNoisyParams, kNoisySignals);
-  useSmoothSim(cfg.options);
+  auto [xt, truth, cfg] = noisyFit();
   const ExperimentLog same = recordExperiment(m, truth, xt, realisticNoise(3), squat(m, 0.6));
   const ExperimentLog exact = recordExperiment(m, truth, xt, realisticNoise(3), squat(m, 0.6, 0.002, 0.0));
   const IdentifySummary a = identify(m, {same}, cfg.params, cfg.options);
