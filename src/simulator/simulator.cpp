@@ -270,6 +270,7 @@ void contactForces(const Simulator& sim, SimData& d) {
     // The patch law shares the body's contact among its vertices by depth, so it needs the sum of
     // their depths (smoothed as the force is) before any force: the same tests as the loop below.
     double patch_sum = 0;
+    ContactParams share;  // a vertex's share of its group's patch
     if (patch) {
       for (int ci = body.cluster_begin; ci < body.cluster_end; ++ci) {
         const VertexCluster& cl = m.clusters[ci];
@@ -334,7 +335,6 @@ void contactForces(const Simulator& sim, SimData& d) {
           }
           cluster_any = true;
           const ContactParams* group_cp = &m.contact_groups[m.vertex_group[i]].params;
-          ContactParams share;
           if (patch) {
             const double wgt = (Smooth ? eps * softplus(depth / eps) : depth) / patch_sum;
             share = *group_cp;
