@@ -1,4 +1,4 @@
-# What `simplan identify` fits to the sit-down logs that MuJoCo recorded (run_mujoco.sh); as ident.yaml
+# What `simplan identify` fits to the sit-down logs that MuJoCo recorded (run.sh --mujoco); as ident.yaml
 # but for the contact law (format: docs/formats.md, "Identification files").
 # Initial values are the robot overlay's; bounds are generous.
 link_groups:

@@ -2,12 +2,19 @@
 # The identification example (problems/identify/README.md): record the sit-down twice on a robot
 # with hidden parameters and realistic sensor noise, fit the model to both logs, and print each
 # parameter's error and the residual RMS (trajectory RMSE) before and after.
-#   problems/identify/run.sh [OUT_DIR]      (default /tmp/simplan_identify)
+#   problems/identify/run.sh [--mujoco] [OUT_DIR]      (default /tmp/simplan_identify[_mujoco])
+# --mujoco: MuJoCo plays the robot, and the fit tries three smoothings of simplan's contact law
+# (ident_mujoco.yaml; README, "MuJoCo plays the robot").
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../.." && pwd)
 bin=${SIMPLAN:-$root/build/simplan}
-out=${1:-/tmp/simplan_identify}
+engine=simplan params=ident.yaml out=/tmp/simplan_identify
+if [ "${1:-}" = --mujoco ]; then
+  engine=mujoco params=ident_mujoco.yaml out=/tmp/simplan_identify_mujoco
+  shift
+fi
+out=${1:-$out}
 mkdir -p "$out"
 start=$(date +%s)
 
@@ -20,10 +27,10 @@ start=$(date +%s)
 for seed in 1 2; do
   "$bin" record "$root/problems/sit_down.yaml" --targets "$here/sit_down_targets.csv" \
     --true-params "$here/true_params.yaml" --noise "$here/noise.yaml" --noise-seed $seed \
-    --duration 2.0 --out "$out/sit_down_$seed.csv"
+    --duration 2.0 --engine "$engine" --out "$out/sit_down_$seed.csv"
 done
 
-"$bin" identify "$out/sit_down_1.csv" "$out/sit_down_2.csv" --params "$here/ident.yaml" --truth "$here/true_params.yaml" \
+"$bin" identify "$out/sit_down_1.csv" "$out/sit_down_2.csv" --params "$here/$params" --truth "$here/true_params.yaml" \
   --out "$out/identified.yaml" --robot-out "$out/humanoid32_fitted.yaml" --threads 2
 
 echo "example wall time: $(( $(date +%s) - start )) s"
