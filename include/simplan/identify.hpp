@@ -262,8 +262,14 @@ ExperimentLog recordExperiment(const Model& model, const ParameterSet& set, cons
 // The pieces of a recorder, shared with one on another engine (mujoco_record.hpp):
 // throws Error when x_true or the targets do not fit the model;
 void checkRecordInputs(const Model& model, const ParameterSet& set, const VecX& x_true, const RecordSpec& spec);
-// a log of the spec's targets that starts at `initial` (encoder frame), every reading NaN;
-ExperimentLog unmeasuredLog(const Model& model, const RecordSpec& spec, const LogInitialState& initial);
+// a log of the spec's targets that starts at the true state (q, v), read through the encoders of
+// `cal`, every reading NaN;
+ExperimentLog unmeasuredLog(const Model& model, const RecordSpec& spec, const Calibration& cal, const VecX& q,
+                            const VecX& v);
+// the frame of the log's IMU (throws Error naming the sidecar when the robot has no such link);
+int imuFrameOf(const Model& model, const ExperimentLog& log);
+// the simulation steps in one of the log's sample periods (throws Error unless a whole number).
+long stepsPerSample(const ExperimentLog& log, double dt);
 // the noise-free readings `clean` (rows x Channels::count) with the sensor noise added, into the log.
 void addReadings(const Model& model, const MatX& clean, const NoiseModel& noise, ExperimentLog& log);
 

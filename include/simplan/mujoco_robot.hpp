@@ -151,6 +151,9 @@ class MujocoRobot {
   // of the last forward() / step() (mj_contactForce), in world axes, with the moment about the world
   // origin.
   void contactWrench(int body, Vec3& force, Vec3& moment) const;
+  // The same on the body that carries `frame`, in the frame's axes with the moment about its origin:
+  // [force; moment] as simplan's foot sensors read it (Sensors::foot_wrench).
+  Vec6 frameWrench(const Frame& frame) const;
 
   // What MuJoCo's compiler warned about while loading (empty normally).
   const std::string& loadWarnings() const { return load_warnings_; }

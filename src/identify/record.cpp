@@ -10,15 +10,19 @@
 
 namespace simplan {
 
-namespace {
-
 int imuFrameOf(const Model& m, const ExperimentLog& log) {
   const int f = m.frameIndex(log.imu_frame.empty() ? m.bodies[0].name : log.imu_frame);
   if (f < 0) throw Error(log.sidecar_path, 0, "sensors.imu", "no link named '" + log.imu_frame + "'");
   return f;
 }
 
-}  // namespace
+long stepsPerSample(const ExperimentLog& log, double dt) {
+  const long sub = std::lround(log.sample_period / dt);
+  if (sub < 1 || std::abs(sub * dt - log.sample_period) > 1e-9 * log.sample_period)
+    throw Error(log.sidecar_path, 0, "sample_period",
+                "must be a whole number of simulation steps (dt " + std::to_string(dt) + " s)");
+  return sub;
+}
 
 void predictChannels(const Model& m, int imu_frame, const Calibration& c, const VecX& q, const VecX& v,
                      const Sensors& s, double* out) {
@@ -41,11 +45,7 @@ void predictChannels(const Model& m, int imu_frame, const Calibration& c, const 
 
 bool predictLog(const Simulator& sim, const ExperimentLog& log, const Calibration& c, MatX& out) {
   const Model& m = sim.model();
-  const double dt = sim.options().dt;
-  const long sub = std::lround(log.sample_period / dt);
-  if (sub < 1 || std::abs(sub * dt - log.sample_period) > 1e-9 * log.sample_period)
-    throw Error(log.sidecar_path, 0, "sample_period",
-                "must be a whole number of simulation steps (dt " + std::to_string(dt) + " s)");
+  const long sub = stepsPerSample(log, sim.options().dt);
   const int imu = imuFrameOf(m, log);
   VecX q0, v0;
   if (log.initial) {
@@ -99,7 +99,8 @@ void channelResiduals(const Model& m, const MatX& pred, const MatX& meas, int ro
   }
 }
 
-ExperimentLog unmeasuredLog(const Model& model, const RecordSpec& spec, const LogInitialState& initial) {
+ExperimentLog unmeasuredLog(const Model& model, const RecordSpec& spec, const Calibration& cal, const VecX& q,
+                            const VecX& v) {
   ExperimentLog log;
   log.robot = model.overlay_path.empty() ? model.urdf_path : model.overlay_path;
   log.sample_period = spec.sample_period;
@@ -113,7 +114,9 @@ ExperimentLog unmeasuredLog(const Model& model, const RecordSpec& spec, const Lo
   if (model.left_foot >= 0 && model.right_foot >= 0)
     for (int k = 0; k < 12; ++k) log.present[Channels::foot(model, 0) + k] = 1;
   if (!model.floating_base) log.imu_frame.clear();
-  log.initial = initial;
+  LogInitialState init{q, v};
+  for (int j = 0; j < model.nj(); ++j) init.q[model.joints[j].q_index] += cal.joint_offset[j];
+  log.initial = init;
   log.qd = spec.targets;
   log.time.resize(spec.targets.rows());
   for (int r = 0; r < log.rows(); ++r) log.time[r] = r * spec.sample_period;
@@ -167,12 +170,10 @@ ExperimentLog recordExperiment(const Model& model, const ParameterSet& set, cons
   reset(sim, d, configurationOnGround(truth, hold, spec.start_pitch, 0), VecX::Zero(truth.nv));
   const long n_settle = std::lround(spec.settle_time / spec.sim.dt);
   for (long k = 0; k < n_settle; ++k) step(sim, d, hold);
-  LogInitialState init{d.q, d.v};
-  for (int j = 0; j < model.nj(); ++j) init.q[model.joints[j].q_index] += cal.joint_offset[j];
 
   // The clean readings are the fit's own prediction at the hidden values, so that a noise-free log
   // is reproduced exactly.
-  ExperimentLog log = unmeasuredLog(model, spec, init);
+  ExperimentLog log = unmeasuredLog(model, spec, cal, d.q, d.v);
   MatX clean;
   if (!predictLog(sim, log, cal, clean)) throw Error("", 0, "record", "the simulated experiment diverged");
   addReadings(model, clean, noise, log);

@@ -517,6 +517,16 @@ void MujocoRobot::contactWrench(int body, Vec3& force, Vec3& moment) const {
   }
 }
 
+Vec6 MujocoRobot::frameWrench(const Frame& frame) const {
+  Vec3 f, moment;
+  contactWrench(frame.body, f, moment);
+  const Pose X = bodyPose(frame.body) * frame.placement;
+  Vec6 w;
+  w.head<3>() = X.R.transpose() * f;
+  w.tail<3>() = X.R.transpose() * (moment - X.p.cross(f));
+  return w;
+}
+
 Pose MujocoRobot::rootPose() const {
   if (!floating_) return Pose();
   const mjtNum* qp = d_->qpos + free_q_;

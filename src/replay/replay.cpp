@@ -147,12 +147,6 @@ void engineRow(const Sample* s, int nj, std::vector<double>& row) {
   row.push_back(s->contacts);
 }
 
-// The frame of a foot in the world from its body's pose, and a world force in that frame.
-Vec3 footForce(const Model& m, int frame, const Pose& body, const Vec3& world_force) {
-  const Pose foot = body * m.frames[frame].placement;
-  return foot.R.transpose() * world_force;
-}
-
 }  // namespace
 
 ReplayResult replayInMujoco(const MotionObjective& obj, const TargetFunction& targets, double t_m, long steps,
@@ -230,10 +224,7 @@ ReplayResult replayInMujoco(const MotionObjective& obj, const TargetFunction& ta
         sm.foot_force[side].setZero();
         // MuJoCo reset its data when it diverged: nothing left to read.
         if (feet[side] < 0 || r.mujoco.diverged) continue;
-        const int body = m.frames[feet[side]].body;
-        Vec3 f, mom;
-        mj.contactWrench(body, f, mom);
-        sm.foot_force[side] = footForce(m, feet[side], mj.bodyPose(body), f);
+        sm.foot_force[side] = mj.frameWrench(m.frames[feet[side]]).head<3>();
       }
       sm.contacts = mj.ncon();
       tracking(target, sm.q, sm);
