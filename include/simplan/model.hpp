@@ -112,7 +112,6 @@ struct ContactGroup {
 //    pressed in evenly by d carries kp d however many vertices it has, a vertex that starts or stops
 //    touching (d = 0) changes nothing abruptly, and the body's stiffness never exceeds 2 kp.
 enum class ContactLaw { Vertex, Patch };
-const char* toString(ContactLaw law);  // "vertex", "patch"
 
 // What the URDF itself says, counted before any merging: for `simplan info` and for tests.
 struct UrdfCounts {

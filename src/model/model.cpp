@@ -14,8 +14,6 @@ const char* toString(JointType t) {
   return "?";
 }
 
-const char* toString(ContactLaw law) { return law == ContactLaw::Patch ? "patch" : "vertex"; }
-
 double Model::totalMass() const {
   double m = 0;
   for (const Body& b : bodies) m += b.mass;

@@ -233,6 +233,14 @@ void contactForces(const Simulator& sim, SimData& d) {
   std::array<Vec3, kMaxPlanes> plane_n, plane_a;
   std::array<double, kMaxPlanes> plane_o;
   const Vec3 normal0 = env.planes.empty() ? Vec3::Zero() : env.planes[0].normal;
+  // A vertex at x below the surfaces: its depth and outward normal. Against a single plane (flat
+  // ground), the rejection test has computed the depth already.
+  auto depthAt = [&](const Vec3& x, double plane_depth, bool near_box, Vec3& n) {
+    n = normal0;
+    return near_box || np > 1 ? penetration(env, x, n) : plane_depth - lift;
+  };
+  // The depth by which the patch law shares a body's contact: smoothed as the force is.
+  auto patchDepth = [&](double depth) { return Smooth ? eps * softplus(depth / eps) : depth; };
   for (int b = 0; b < m.nbody(); ++b) {
     d.fext[b].setZero();
     const Body& body = m.bodies[b];
@@ -282,9 +290,9 @@ void contactForces(const Simulator& sim, SimData& d) {
           if (!(plane_depth.maxCoeff() > 0)) continue;
           for (int k = 0; k < n_chunk; ++k) {
             if (!(plane_depth[k] > 0)) continue;
-            Vec3 n = normal0;
-            const double depth = near_box || np > 1 ? penetration(env, X * m.jvertices[c0 + k], n) : plane_depth[k] - lift;
-            if (depth > -lift) patch_sum += Smooth ? eps * softplus(depth / eps) : depth;
+            Vec3 n;
+            const double depth = depthAt(X * m.jvertices[c0 + k], plane_depth[k], near_box, n);
+            if (depth > -lift) patch_sum += patchDepth(depth);
           }
         }
       }
@@ -322,9 +330,8 @@ void contactForces(const Simulator& sim, SimData& d) {
             continue;
           }
           const Vec3 x = X * m.jvertices[i];
-          // Against a single plane (flat ground), the rejection test has computed the depth already.
-          Vec3 n = normal0;
-          const double depth = near_box || np > 1 ? penetration(env, x, n) : plane_depth[k] - lift;
+          Vec3 n;
+          const double depth = depthAt(x, plane_depth[k], near_box, n);
           if (depth <= -lift) {
             d.anchored[i] = 0;
             continue;
@@ -336,7 +343,7 @@ void contactForces(const Simulator& sim, SimData& d) {
           cluster_any = true;
           const ContactParams* group_cp = &m.contact_groups[m.vertex_group[i]].params;
           if (patch) {
-            const double wgt = (Smooth ? eps * softplus(depth / eps) : depth) / patch_sum;
+            const double wgt = patchDepth(depth) / patch_sum;
             share = *group_cp;
             share.kp *= wgt, share.kd *= wgt, share.kp_h *= wgt, share.kd_h *= wgt;
             group_cp = &share;
