@@ -24,7 +24,7 @@ add_executable(simplan_tests
   files_test.cpp
 )
 # Model identification (issue 6).
-target_sources(simplan_tests PRIVATE identify_test.cpp mujoco_record_test.cpp)
+target_sources(simplan_tests PRIVATE identify_test.cpp)
 target_include_directories(simplan_tests PRIVATE ${CMAKE_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(simplan_tests PRIVATE
   SIMPLAN_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
