@@ -201,6 +201,7 @@ target_sources(simplan_core PRIVATE
   src/identify/log.cpp
   src/identify/parameters.cpp
   src/identify/record.cpp
+  src/identify/std_check.cpp
   solvers/ceres_identify.cpp
 )
 target_link_libraries(simplan_core PRIVATE Ceres::ceres)

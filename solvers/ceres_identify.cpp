@@ -279,7 +279,6 @@ IdentifySummary identifyOnce(const Model& model, const std::vector<ExperimentLog
 IdentifySummary identify(const Model& model, const std::vector<ExperimentLog>& logs, const ParameterSet& set,
                          const IdentifyOptions& o) {
   if (o.smoothing_schedule.empty()) return identifyOnce(model, logs, set, o);
-  ParameterSet from = set;
   IdentifySummary best;
   long rollouts = 0;
   double seconds = 0;
@@ -287,24 +286,64 @@ IdentifySummary identify(const Model& model, const std::vector<ExperimentLog>& l
   std::vector<std::string> stages;
   std::array<double, kSignalCount> rms_before{};
   double initial_cost = -1;
-  for (size_t k = 0; k < o.smoothing_schedule.size(); ++k) {
+  std::vector<VecX> ends;  // each smoothing's fit
+  size_t kept = 0;
+  // One fit at smoothing eps from x0, counted and described.
+  auto fitAt = [&](double eps, const VecX& x0, const char* from) {
+    ParameterSet start = set;
+    for (int i = 0; i < start.size(); ++i) start.params[i].initial = x0[i];  // the priors keep their own means
     IdentifyOptions stage = o;
-    stage.sim.contact_smoothing = o.smoothing_schedule[k];
+    stage.sim.contact_smoothing = eps;
     stage.smoothing_schedule.clear();
-    IdentifySummary s = identifyOnce(model, logs, from, stage);
-    const VecX last = s.x;
-    if (k == 0) rms_before = s.rms_before, initial_cost = s.initial_cost;
+    IdentifySummary s = identifyOnce(model, logs, start, stage);
     rollouts += s.rollouts, seconds += s.wall_seconds, iterations += s.iterations;
-    char buf[200];
-    std::snprintf(buf, sizeof buf, "smoothing %.3g mm: cost %.6g -> %.6g in %d iterations", 1e3 * stage.sim.contact_smoothing,
+    char buf[240];
+    std::snprintf(buf, sizeof buf, "smoothing %.3g mm from %s: cost %.6g -> %.6g in %d iterations", 1e3 * eps, from,
                   s.initial_cost, s.final_cost, s.iterations);
     stages.push_back(buf);
+    return s;
+  };
+  for (size_t k = 0; k < o.smoothing_schedule.size(); ++k) {
+    // Each fit starts where the last one ended: continuation from a smooth law to a sharp one.
+    IdentifySummary s = fitAt(o.smoothing_schedule[k], k == 0 ? set.initial() : ends.back(),
+                              k == 0 ? "the robot's values" : "the last fit");
+    if (k == 0) rms_before = s.rms_before, initial_cost = s.initial_cost;
+    ends.push_back(s.x);
     if (k == 0 || s.final_cost < best.final_cost) {
       best = std::move(s);
-      best.smoothing = stage.sim.contact_smoothing;
+      best.smoothing = o.smoothing_schedule[k];
+      kept = k;
     }
-    // The next fit starts where this one ended (the priors keep their own means).
-    for (int i = 0; i < from.size(); ++i) from.params[i].initial = last[i];
+  }
+  if (ends.size() >= 2) {
+    // A cost through contact is rough, with many shallow minima, and where a fit stops depends on
+    // where it starts: the kept smoothing is fitted once more, from the other end of the schedule
+    // (the robot's values when the kept fit came last, else the last fit's result). The better of
+    // the two is kept; their difference is the start's part of the std.
+    const bool last = kept + 1 == ends.size();
+    IdentifySummary again = fitAt(best.smoothing, last ? set.initial() : ends.back(),
+                                  last ? "the robot's values" : "the last fit");
+    const VecX first = best.x, second = again.x;
+    if (again.final_cost < best.final_cost) {
+      const double eps = best.smoothing;
+      best = std::move(again);
+      best.smoothing = eps;
+      ends[kept] = best.x;
+    }
+    // The fit's contact law is a model of the robot's, and the data cannot say which smoothing is
+    // right beyond which explains them best: the values' change to the neighbouring smoothings is an
+    // error of the fit's model that no amount of data averages out (for a bias linear in the
+    // smoothing, 1.5 times the kept fit's own on a 0.5 -> 0.2 mm schedule).
+    best.law_measured = true;
+    for (int i = 0; i < set.size(); ++i) {
+      double d = 0;
+      for (const size_t n : {kept - 1, kept + 1})
+        if (n < ends.size()) d = std::max(d, std::abs(ends[n][i] - ends[kept][i]));
+      ParameterEstimate& e = best.estimates[i];
+      e.std_law = d;
+      e.std_start = std::abs(second[i] - first[i]);
+      if (e.std_noise >= 0) e.std = std::sqrt(e.std_noise * e.std_noise + e.std_law * e.std_law + e.std_start * e.std_start);
+    }
   }
   // Report against the robot's own values and the whole schedule's work.
   for (int i = 0; i < set.size(); ++i) best.estimates[i].initial = set.params[i].initial;
@@ -488,8 +527,13 @@ IdentifySummary identifyOnce(const Model& model, const std::vector<ExperimentLog
   for (int i = 0; i < P; ++i) {
     const ParameterDef& p = set.params[i];
     const double span = p.upper - p.lower;
-    s.estimates.push_back({p.name, p.initial, x[i], stdev[i], p.lower, p.upper,
-                           x[i] <= p.lower + 1e-9 * span || x[i] >= p.upper - 1e-9 * span});
+    ParameterEstimate e;
+    e.name = p.name;
+    e.initial = p.initial, e.value = x[i];
+    e.std = e.std_noise = stdev[i];
+    e.lower = p.lower, e.upper = p.upper;
+    e.at_bound = x[i] <= p.lower + 1e-9 * span || x[i] >= p.upper - 1e-9 * span;
+    s.estimates.push_back(e);
   }
   s.rollouts = cache.rollouts();
   s.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -508,11 +552,16 @@ std::string IdentifySummary::brief() const {
 std::string IdentifySummary::report() const {
   std::ostringstream o;
   char buf[256];
-  o << "parameter                         initial          fitted             std\n";
+  o << "parameter                         initial          fitted             std" << (law_measured ? "   (noise, law, start)" : "")
+    << "\n";
   for (const auto& e : estimates) {
-    std::snprintf(buf, sizeof buf, "%-30s %12.6g  %14.8g  %14.4g%s\n", e.name.c_str(), e.initial, e.value, e.std,
-                  e.at_bound ? "  (at a bound)" : "");
+    std::snprintf(buf, sizeof buf, "%-30s %12.6g  %14.8g  %14.4g", e.name.c_str(), e.initial, e.value, e.std);
     o << buf;
+    if (law_measured) {
+      std::snprintf(buf, sizeof buf, "   (%.3g, %.3g, %.3g)", e.std_noise, e.std_law, e.std_start);
+      o << buf;
+    }
+    o << (e.at_bound ? "  (at a bound)" : "") << "\n";
   }
   if (!covariance_message.empty()) o << covariance_message << "\n";
   for (const std::string& line : stages) o << "continuation: " << line << "\n";
@@ -530,6 +579,13 @@ std::string IdentifySummary::report() const {
     if (reduced_chi2 > 4)
       o << "std: the sensor noise explains less than half of the residuals; model error dominates them, and "
            "the std assume it is random: take them as a lower bound\n";
+    if (law_measured)
+      o << "std: the law's part is each value's change to the neighbouring smoothing of the schedule (the "
+           "error of the fit's own contact law), the start's the distance between the kept smoothing's fits "
+           "from two starts\n";
+    else
+      o << "std: one contact law; how much the values depend on it is not measured (a schedule of "
+           "smoothings in simulation.contact_smoothing measures it): take the std as a lower bound\n";
     if (termination.rfind("CONVERGENCE", 0) != 0)
       o << "std: Ceres stopped before it converged; the fitted values can be farther from the best fit than "
            "the std say\n";
@@ -557,6 +613,11 @@ void writeIdentified(const std::string& path, const IdentifySummary& s, const st
     y << YAML::Key << e.name << YAML::Value << YAML::Flow << YAML::BeginMap;
     y << YAML::Key << "value" << YAML::Value << e.value;
     y << YAML::Key << "std" << YAML::Value << e.std;
+    y << YAML::Key << "std_noise" << YAML::Value << e.std_noise;
+    if (s.law_measured) {
+      y << YAML::Key << "std_law" << YAML::Value << e.std_law;
+      y << YAML::Key << "std_start" << YAML::Value << e.std_start;
+    }
     y << YAML::Key << "initial" << YAML::Value << e.initial;
     y << YAML::Key << "lower" << YAML::Value << e.lower;
     y << YAML::Key << "upper" << YAML::Value << e.upper;
@@ -590,6 +651,7 @@ void writeIdentified(const std::string& path, const IdentifySummary& s, const st
     y << YAML::Key << "std_accounts_for" << YAML::Value << YAML::Flow << YAML::BeginMap;
     y << YAML::Key << "reduced_chi2" << YAML::Value << s.reduced_chi2;
     y << YAML::Key << "correlation_time" << YAML::Value << s.correlation_time;
+    y << YAML::Key << "contact_law" << YAML::Value << (s.law_measured ? "measured" : "not measured");
     y << YAML::EndMap;
   }
   y << YAML::Key << "ceres" << YAML::Value << YAML::BeginMap;

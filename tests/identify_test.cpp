@@ -424,7 +424,8 @@ TEST(Identify, StandardDeviationsGrowWithTheResidualsCorrelationInTime) {
 
 // A smoothing schedule fits each length in turn from the last one's result and keeps the law that
 // explains the logs best: on a log of the 2 mm law, the 2 mm fit; on a log of the exact law, the
-// sharpest. Either way the kept fit is the schedule's lowest cost.
+// sharpest. Either way the kept fit is the schedule's lowest cost, and its std take in how far the
+// values move with the law and with the start.
 TEST(Identify, ASmoothingScheduleKeepsTheLawThatExplainsTheLogBest) {
   const Model& m = biped();
   VecX xt;
@@ -436,18 +437,102 @@ TEST(Identify, ASmoothingScheduleKeepsTheLawThatExplainsTheLogBest) {
     SCOPED_TRACE(law);
     const ExperimentLog log = recordExperiment(m, truth, xt, realisticNoise(3), squat(m, 0.6, 0.002, law));
     const IdentifySummary s = identify(m, {log}, cfg.params, cfg.options);
-    ASSERT_EQ(s.stages.size(), 2u) << s.report();
+    ASSERT_EQ(s.stages.size(), 3u) << s.report();  // two smoothings and the second start
     EXPECT_EQ(s.smoothing, law > 0 ? 0.002 : 0.0002) << s.report();
-    // On the 2 mm log the kept fit is the first, which a single 2 mm fit from the robot's values repeats.
+    // On the 2 mm log the kept fit is the first, which single fits repeat: 2 mm from the robot's
+    // values, 0.2 mm from there, and 2 mm again from that (the second start). The law's part of the
+    // std is the change to the 0.2 mm fit, the start's the distance between the two 2 mm fits.
     if (law > 0) {
       IdentifyOptions one = cfg.options;
       one.smoothing_schedule.clear();
-      one.sim.contact_smoothing = 0.002;
-      EXPECT_EQ(identify(m, {log}, cfg.params, one).final_cost, s.final_cost);
+      auto fitFrom = [&](double eps, const VecX& x0) {
+        ParameterSet from = cfg.params;
+        for (int i = 0; i < from.size(); ++i) from.params[i].initial = x0[i];
+        one.sim.contact_smoothing = eps;
+        return identify(m, {log}, from, one);
+      };
+      const IdentifySummary first = fitFrom(0.002, cfg.params.initial());
+      const IdentifySummary next = fitFrom(0.0002, first.x);
+      const IdentifySummary again = fitFrom(0.002, next.x);
+      const IdentifySummary& kept = again.final_cost < first.final_cost ? again : first;
+      EXPECT_EQ(s.final_cost, kept.final_cost);
+      ASSERT_TRUE(s.law_measured);
+      for (int i = 0; i < truth.size(); ++i) {
+        const ParameterEstimate& e = s.estimates[i];
+        EXPECT_EQ(e.value, kept.x[i]) << e.name;
+        EXPECT_EQ(e.std_law, std::abs(next.x[i] - kept.x[i])) << e.name;
+        EXPECT_EQ(e.std_start, std::abs(again.x[i] - first.x[i])) << e.name;
+        EXPECT_EQ(e.std_noise, kept.estimates[i].std_noise) << e.name;
+        EXPECT_DOUBLE_EQ(e.std, std::sqrt(e.std_noise * e.std_noise + e.std_law * e.std_law + e.std_start * e.std_start))
+            << e.name;
+      }
     }
     for (int i = 0; i < truth.size(); ++i)
       EXPECT_EQ(s.estimates[i].initial, cfg.params.params[i].initial) << "the report starts from the robot's values";
   }
+}
+
+// The check of standard deviations against known truths, on errors drawn from a normal law: the
+// std they were drawn with pass, a tenth of them fails, a missing std fails, an unknown truth is
+// left out.
+TEST(Identify, TheStdCheckPassesTrueSpreadsAndFailsOverconfidentOnes) {
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  const std::vector<std::string> names{"a", "b"};
+  const VecX sigma = (VecX(2) << 0.1, 3.0).finished();
+  std::vector<VecX> truth, value, honest, overconfident;
+  for (int f = 0; f < 20; ++f) {
+    const VecX t = (VecX(2) << 1.0 + f, -2.0).finished();
+    truth.push_back(t);
+    value.push_back(t + (VecX(2) << sigma[0] * normal(rng), sigma[1] * normal(rng)).finished());
+    honest.push_back(sigma);
+    overconfident.push_back(sigma / 10);
+  }
+  const StdCheck good = checkStandardDeviations(names, truth, value, honest);
+  EXPECT_TRUE(good.passed) << good.report();
+  for (const auto& r : good.rows) EXPECT_NEAR(r.rms_z, 1.0, 0.4) << r.name;
+  EXPECT_FALSE(checkStandardDeviations(names, truth, value, overconfident).passed);
+
+  std::vector<VecX> missing = honest, unknown = truth;
+  missing[3][1] = -1;
+  const StdCheck without = checkStandardDeviations(names, truth, value, missing);
+  EXPECT_FALSE(without.passed);
+  EXPECT_EQ(without.rows[1].without_std, 1);
+  for (VecX& t : unknown) t[1] = std::nan("");
+  const StdCheck partial = checkStandardDeviations(names, unknown, value, overconfident);
+  EXPECT_EQ(partial.rows[1].fits, 0);
+  EXPECT_FALSE(partial.passed) << "parameter a is still overconfident";
+  EXPECT_THROW(checkStandardDeviations(names, truth, {value[0]}, honest), Error);
+}
+
+// The uncertainty check on real fits: the same experiment repeated with other noise seeds, logs of
+// the exact contact law fitted with a schedule of smoothed ones. Their standard deviations cover
+// the errors; shrunk tenfold, as a fit that ignored its model error would report, they do not.
+TEST(Identify, RepeatedExperimentsFailADeliberatelyOverconfidentCovariance) {
+  const Model& m = biped();
+  VecX xt;
+  // Friction is left out: nothing slides in a squat, so the fits of it scatter over the flat cost's
+  // ripples (0.74 to 0.85 against a true 0.65 here), farther than its std say.
+  const ParameterSet truth = hidden("contact.default.kp: 2.6e4, mass_scale.trunk: 1.12", xt);
+  IdentifyConfig cfg = config(
+      "  contact.default.kp: {lower: 1.0e4, upper: 5.0e4}\n  mass_scale.trunk: {lower: 0.7, upper: 1.4}\n",
+      kNoisySignals + std::string("simulation: {contact_smoothing: [0.0005, 0.0002], anchor: drag}\n"));
+  cfg.options.threads = 2;
+  std::vector<std::string> names;
+  for (const ParameterDef& p : cfg.params.params) names.push_back(p.name);
+  std::vector<VecX> truths, values, stds, shrunk;
+  for (unsigned long long seed = 41; seed < 45; ++seed) {
+    const ExperimentLog log = recordExperiment(m, truth, xt, realisticNoise(seed), squat(m, 0.6, 0.002, 0.0));
+    const IdentifySummary s = identify(m, {log}, cfg.params, cfg.options);
+    VecX sd(s.x.size());
+    for (int i = 0; i < sd.size(); ++i) sd[i] = s.estimates[i].std;
+    truths.push_back(xt), values.push_back(s.x), stds.push_back(sd), shrunk.push_back(sd / 10);
+  }
+  const StdCheck honest = checkStandardDeviations(names, truths, values, stds);
+  const StdCheck overconfident = checkStandardDeviations(names, truths, values, shrunk);
+  std::printf("%s%s", honest.report().c_str(), overconfident.report().c_str());
+  EXPECT_TRUE(honest.passed) << honest.report();
+  EXPECT_FALSE(overconfident.passed) << overconfident.report();
 }
 
 // Logs recorded in MuJoCo: another engine plays the robot, read by simplan's sensors.

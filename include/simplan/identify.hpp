@@ -159,7 +159,8 @@ struct IdentifyOptions {
   SimOptions sim;
   // Smoothing lengths fitted in turn, each fit starting from the last one's result (continuation
   // from a smooth law to a sharp one); the fit whose cost is lowest, the law that explains the logs
-  // best, is the result. Empty: sim.contact_smoothing alone.
+  // best, is the result. With two or more, the kept smoothing is fitted once more from the other end
+  // of the schedule, and the better of its two fits is kept. Empty: sim.contact_smoothing alone.
   std::vector<double> smoothing_schedule;
   // Residual weights per Signal: residual = weight (predicted - measured); 1/sigma of the reading.
   std::array<double, kSignalCount> weights{573.0, 57.3, 57.3, 0.05, 1.0};
@@ -191,7 +192,18 @@ IdentifyConfig readIdentifyConfig(const std::string& path, const Model& model);
 struct ParameterEstimate {
   std::string name;
   double initial = 0, value = 0;
-  double std = -1;        // -1: not computed
+  // The standard deviation: the noise's, the contact law's and the start's parts in quadrature; -1
+  // when the noise's part could not be computed.
+  double std = -1;
+  // Gauss-Newton's, scaled by the residuals' reduced chi-square and correlation time.
+  double std_noise = -1;
+  // How far the value moves when the fit assumes the next smoothing of its schedule instead of the
+  // kept one (the largest change to a neighbour): the fit's own model error, which no amount of
+  // data averages out. 0 without a schedule (not measured: IdentifySummary::law_measured).
+  double std_law = 0;
+  // How far apart the kept smoothing's two fits from two starts ended (with a schedule; else 0): a
+  // cost through contact has many shallow minima.
+  double std_start = 0;
   double lower = 0, upper = 0;
   bool at_bound = false;
 };
@@ -219,6 +231,7 @@ struct IdentifySummary {
   // With a smoothing schedule: the smoothing of the fit kept, and one line per fit of the schedule.
   double smoothing = -1;
   std::vector<std::string> stages;
+  bool law_measured = false;                 // std_law was measured (a schedule of two or more)
   std::string brief() const;
   std::string report() const;
 };
@@ -232,6 +245,28 @@ IdentifySummary identify(const Model& model, const std::vector<ExperimentLog>& l
 // drift for the slow error that a model leaves (a bias counts as fully correlated); at most L, at
 // least 1; 1 when there is nothing to measure.
 double correlationTime(const std::vector<VecX>& series);
+
+// Whether standard deviations can be trusted, from fits whose truth is known: repeated experiments
+// (other noise seeds) and other hidden values. Each error in standard deviations, z = (fitted -
+// truth) / std, pooled per parameter over the fits; a parameter is covered when every |z| is within
+// `limit`. An overconfident std (too small for the errors it claims to bound) fails; a conservative
+// one passes with an RMS z well below 1.
+struct StdCheck {
+  struct Row {
+    std::string name;
+    int fits = 0;            // fits with a known truth and a computed std
+    int without_std = 0;     // fits whose std could not be computed (count as not covered)
+    double rms_z = 0, max_abs_z = 0;
+    bool covered = false;
+  };
+  std::vector<Row> rows;
+  double limit = 3;
+  bool passed = false;       // every parameter with a fit covered
+  std::string report() const;
+};
+// fits[f][i] is parameter i of fit f, with truth[f][i] (NaN where unknown: that pair is skipped).
+StdCheck checkStandardDeviations(const std::vector<std::string>& names, const std::vector<VecX>& truth,
+                                 const std::vector<VecX>& value, const std::vector<VecX>& stdev, double limit = 3.0);
 
 // identified.yaml (docs/formats.md). `truth`, when given, adds each parameter's error.
 void writeIdentified(const std::string& path, const IdentifySummary& s, const std::vector<std::string>& logs,
