@@ -205,7 +205,7 @@ target_sources(simplan_core PRIVATE
   solvers/ceres_identify.cpp
 )
 target_link_libraries(simplan_core PRIVATE Ceres::ceres)
-target_sources(simplan PRIVATE src/cli/cmd_record.cpp src/cli/cmd_identify.cpp)
+target_sources(simplan PRIVATE src/cli/cmd_record.cpp src/cli/cmd_identify.cpp src/cli/cmd_bench_identify.cpp)
 
 if(SIMPLAN_BUILD_TESTS)
   enable_testing()

@@ -315,10 +315,21 @@ std::optional<Section> identification(const Report& r) {
   return Section{"identification", s + footer(r, {r.command("record_1"), r.command("record_2"), r.command("identify")})};
 }
 
+// bench identify writes its own tables; they go in whole, under the command that made them.
+std::optional<Section> identificationDraws(const Report& r) {
+  const fs::path p = r.dir() / "identify_draws" / "bench_identify.md";
+  std::ifstream in(p);
+  if (!in) return std::nullopt;
+  std::ostringstream text;
+  text << in.rdbuf();
+  return Section{"identification-draws", text.str() + footer(r, {r.command("identify_draws")})};
+}
+
 std::vector<Section> sections(const Report& r) {
   std::vector<Section> out;
   for (const auto& s : {dynamics(r), simulator(r), accuracy(r), rollouts(r, "rollouts"), rollouts(r, "mpi"),
-                        search(r), robustness(r), replay(r), refine(r), identification(r)})
+                        search(r), robustness(r), replay(r), refine(r), identification(r),
+                        identificationDraws(r)})
     if (s) out.push_back(*s);
   return out;
 }

@@ -49,6 +49,58 @@ void readTargets(const std::string& path, const Model& m, std::vector<double>& t
 
 }  // namespace
 
+RecordSpec recordSpecOf(const Model& model, const Problem& problem, const std::string& trajectory, double duration,
+                        double sample_period, double smoothing) {
+  RecordSpec spec;
+  spec.start_joints = problem.start_joints;
+  spec.start_pitch = problem.start_pitch;
+  spec.settle_time = problem.start_settle_time;
+  spec.environment = problem.environment;
+  spec.sim = problem.sim;
+  spec.sim.self_collision_every = 0;
+  spec.sim.contact_smoothing = smoothing;
+  if (smoothing > 0) spec.sim.anchor = AnchorMode::Drag;
+  spec.sample_period = sample_period;
+
+  // Targets as a function of time: the run's recorded q_d (linear between its rows), or the
+  // straight path start -> goal over the shortest t_m of the problem, then the goal held.
+  std::vector<double> tt;
+  std::vector<VecX> tq;
+  double natural = 0;
+  std::unique_ptr<PostureTrajectory> straight;
+  if (!trajectory.empty()) {
+    readTargets(trajectory, model, tt, tq);
+    natural = tt.back() + problem.sim.dt;
+  } else {
+    MatX control(2, model.nj());
+    control.row(0) = problem.start_joints.transpose();
+    control.row(1) = problem.goal_joints.transpose();
+    straight = std::make_unique<PostureTrajectory>(Interpolation::Lagrange, control, problem.space.duration_min);
+    natural = problem.space.duration_min + problem.space.settle_time;
+  }
+  const long rows = std::max(1L, std::lround((duration > 0 ? duration : natural) / sample_period));
+  spec.targets.resize(rows, model.nj());
+  VecX q(model.nj());
+  for (long r = 0; r < rows; ++r) {
+    const double t = r * sample_period;
+    if (straight) {
+      straight->at(t, q);
+    } else {
+      const auto it = std::upper_bound(tt.begin(), tt.end(), t);
+      const size_t k = it - tt.begin();
+      if (k == 0) q = tq.front();
+      else if (k == tt.size()) q = tq.back();
+      else {
+        const double a = (t - tt[k - 1]) / (tt[k] - tt[k - 1]);
+        q = (1 - a) * tq[k - 1] + a * tq[k];
+      }
+    }
+    spec.targets.row(r) = q.transpose();
+  }
+
+  return spec;
+}
+
 int runRecord(const RecordArgs& args) {
   // A run folder names its problem in result.json.
   std::string problem_path = args.source, trajectory;
@@ -77,53 +129,8 @@ int runRecord(const RecordArgs& args) {
   if (mujoco && args.smoothing > 0)
     throw Error("", 0, "--smoothing", "MuJoCo has its own contact; the smoothing is simplan's (drop one of the two)");
 
-  RecordSpec spec;
-  spec.start_joints = problem.start_joints;
-  spec.start_pitch = problem.start_pitch;
-  spec.settle_time = problem.start_settle_time;
-  spec.environment = problem.environment;
-  spec.sim = problem.sim;
-  spec.sim.self_collision_every = 0;
-  spec.sim.contact_smoothing = args.smoothing;
-  if (args.smoothing > 0) spec.sim.anchor = AnchorMode::Drag;
-  spec.sample_period = args.sample_period;
-
-  // Targets as a function of time: the run's recorded q_d (linear between its rows), or the
-  // straight path start -> goal over the shortest t_m of the problem, then the goal held.
-  std::vector<double> tt;
-  std::vector<VecX> tq;
-  double natural = 0;
-  std::unique_ptr<PostureTrajectory> straight;
-  if (!trajectory.empty()) {
-    readTargets(trajectory, model, tt, tq);
-    natural = tt.back() + problem.sim.dt;
-  } else {
-    MatX control(2, model.nj());
-    control.row(0) = problem.start_joints.transpose();
-    control.row(1) = problem.goal_joints.transpose();
-    straight = std::make_unique<PostureTrajectory>(Interpolation::Lagrange, control, problem.space.duration_min);
-    natural = problem.space.duration_min + problem.space.settle_time;
-  }
-  const double duration = args.duration > 0 ? args.duration : natural;
-  const long rows = std::max(1L, std::lround(duration / args.sample_period));
-  spec.targets.resize(rows, model.nj());
-  VecX q(model.nj());
-  for (long r = 0; r < rows; ++r) {
-    const double t = r * args.sample_period;
-    if (straight) {
-      straight->at(t, q);
-    } else {
-      const auto it = std::upper_bound(tt.begin(), tt.end(), t);
-      const size_t k = it - tt.begin();
-      if (k == 0) q = tq.front();
-      else if (k == tt.size()) q = tq.back();
-      else {
-        const double a = (t - tt[k - 1]) / (tt[k] - tt[k - 1]);
-        q = (1 - a) * tq[k - 1] + a * tq[k];
-      }
-    }
-    spec.targets.row(r) = q.transpose();
-  }
+  const RecordSpec spec = recordSpecOf(model, problem, trajectory, args.duration, args.sample_period, args.smoothing);
+  const long rows = spec.targets.rows();
 
   if (mujoco)
     for (const std::string& name : parametersWithoutMujocoCounterpart(truth))

@@ -7,6 +7,11 @@
 
 #include "simplan/robot_loader.hpp"
 
+namespace simplan {
+struct Problem;
+struct RecordSpec;
+}  // namespace simplan
+
 namespace simplan::cli {
 
 struct RobotArgs {
@@ -168,6 +173,25 @@ struct RecordArgs {
   std::string engine = "simplan";  // simplan | mujoco: which engine plays the robot
 };
 int runRecord(const RecordArgs& args);
+// What `record` runs: the problem's start, settle and simulation, under `trajectory`'s qd_ columns
+// (linear between rows; empty: the problem's straight path start -> goal) for `duration` seconds
+// (0: the motion's own), every `sample_period`; `smoothing` > 0 smooths the contact law.
+RecordSpec recordSpecOf(const Model& model, const Problem& problem, const std::string& trajectory, double duration,
+                        double sample_period, double smoothing);
+
+struct BenchIdentifyArgs {
+  int draws = 5;
+  long long seed = 2027;
+  int repeats = 2;                   // experiments per draw, each with its own noise seeds
+  std::vector<std::string> engines;  // simplan and/or mujoco (default both)
+  double range = 0.3;                // hidden values within this fraction of the robot's own
+  double offset_range = 0.01;        // [rad or m] half-width of the joint offsets' draw
+  int max_iterations = -1;           // < 0: the ident files'
+  int threads = 0;
+  std::string out;
+  bool json = false;
+};
+int runBenchIdentify(const BenchIdentifyArgs& args);
 
 struct IdentifyArgs {
   std::vector<std::string> logs;

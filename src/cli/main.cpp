@@ -202,6 +202,20 @@ int main(int argc, char** argv) {
   bref_cmd->add_option("--out", bref.out, "folder for the runs' outputs");
   bref_cmd->add_flag("--json", bref.json, "print every run as JSON on stdout (the table goes to stderr)");
 
+  simplan::cli::BenchIdentifyArgs bid;
+  auto* bid_cmd = bench_cmd->add_subcommand(
+      "identify", "identification on hidden values drawn at random, on exact-law and MuJoCo logs: errors against std");
+  bid_cmd->add_option("--draws", bid.draws, "hidden value sets drawn")->check(CLI::PositiveNumber);
+  bid_cmd->add_option("--seed", bid.seed, "seed of the draws")->check(kNonNegative);
+  bid_cmd->add_option("--repeats", bid.repeats, "experiments per draw, each with its own noise")->check(CLI::PositiveNumber);
+  bid_cmd->add_option("--engine", bid.engines, "simplan and/or mujoco (repeatable; default both)");
+  bid_cmd->add_option("--range", bid.range, "hidden values within this fraction of the robot's own")->check(CLI::Range(0.0, 1.0));
+  bid_cmd->add_option("--offset-range", bid.offset_range, "half-width of the joint offsets' draw [rad]")->check(kNonNegative);
+  bid_cmd->add_option("--max-iterations", bid.max_iterations, "Ceres iterations (default: the ident files')")->check(kNonNegative);
+  bid_cmd->add_option("--threads", bid.threads, "rollout threads (default: all cores)")->check(kNonNegative);
+  bid_cmd->add_option("--out", bid.out, "folder for the fits (reused by a rerun) and the tables");
+  bid_cmd->add_flag("--json", bid.json, "print the fits as JSON instead of the tables");
+
   simplan::cli::BenchReportArgs brep;
   auto* brep_cmd = bench_cmd->add_subcommand("report", "the Markdown tables of docs/benchmarks.md from a bench/run_all folder");
   brep_cmd->add_option("dir", brep.dir, "bench/run_all --out folder")->required();
@@ -258,6 +272,7 @@ int main(int argc, char** argv) {
     if (*replay_cmd) return simplan::cli::runReplay(rep);
     if (*rob_cmd) return simplan::cli::runRobustness(rob);
     if (*bref_cmd) return simplan::cli::runBenchRefine(bref);
+    if (*bid_cmd) return simplan::cli::runBenchIdentify(bid);
     if (*brep_cmd) return simplan::cli::runBenchReport(brep);
     if (*brol_cmd) return simplan::cli::runBenchRollouts(brol);
     if (*bsearch_cmd) return simplan::cli::runBenchSearch(bsearch);
