@@ -589,6 +589,30 @@ TEST(MujocoRecord, IsTheSameExperimentInAnotherEngine) {
   EXPECT_LT(m_rms, 8.0);
 }
 
+// The fit on logs another engine made: a squat recorded in MuJoCo, fitted with simplan's nearly exact
+// law, gives back the hidden values MuJoCo shares with simplan. Contact stiffness and damping are
+// fitted as well, with no truth: they let simplan's contact come close to MuJoCo's.
+TEST(MujocoRecord, AFitOnMujocoSquatLogsGivesBackTheSharedValues) {
+  const Model& m = biped();
+  VecX xt;
+  const ParameterSet truth = hidden("mass_scale.trunk: 1.12, kp_scale.legs: 0.88", xt);
+  const ExperimentLog log = recordExperimentInMujoco(m, truth, xt, realisticNoise(9), squat(m, 0.8, 0.002, 0.0));
+  IdentifyConfig cfg = config(
+      "  contact.default.kp: {lower: 5.0e3, upper: 2.0e5}\n  contact.default.kd: {lower: 100, upper: 1.0e4}\n"
+      "  mass_scale.trunk: {lower: 0.7, upper: 1.4}\n  kp_scale.legs: {lower: 0.6, upper: 1.4}\n",
+      kNoisySignals);
+  useSmoothSim(cfg.options, 0.0005);
+  const IdentifySummary s = identify(m, {log}, cfg.params, cfg.options);
+  for (int i = 0; i < truth.size(); ++i) {
+    const int k = cfg.params.find(truth.params[i].name);
+    EXPECT_LT(std::abs(s.x[k] - xt[i]) / xt[i], 0.05) << truth.params[i].name << "\n" << s.report();
+  }
+  // The fitted model moves closer to MuJoCo's motion; the foot forces of the two contact models
+  // differ by about 29 N RMS either way on this robot.
+  for (const Signal k : {Signal::JointAngle, Signal::ImuAttitude, Signal::ImuGyro})
+    EXPECT_LT(s.rms_after[static_cast<int>(k)], s.rms_before[static_cast<int>(k)]) << signalName(k) << "\n" << s.report();
+}
+
 TEST(MujocoRecord, NamesTheParametersMujocoCannotTake) {
   VecX x;
   const ParameterSet set = hidden("contact.default.kp: 3.0e4, contact.default.kd: 500, contact.default.mu: 0.7, mass_scale.trunk: 1.1", x);
