@@ -433,6 +433,7 @@ TEST(Identify, ASmoothingScheduleKeepsTheLawThatExplainsTheLogBest) {
   IdentifyConfig cfg = config(kNoisyParams, kNoisySignals + std::string("simulation: {contact_smoothing: [0.002, 0.0002], anchor: drag}\n"));
   ASSERT_EQ(cfg.options.smoothing_schedule, (std::vector<double>{0.002, 0.0002}));
   cfg.options.threads = 2;
+  cfg.options.max_iterations = 20;  // per fit: enough to tell the laws apart, and nine fits stay cheap
   for (const double law : {0.002, 0.0}) {
     SCOPED_TRACE(law);
     const ExperimentLog log = recordExperiment(m, truth, xt, realisticNoise(3), squat(m, 0.6, 0.002, law));
@@ -602,6 +603,7 @@ TEST(MujocoRecord, AFitOnMujocoSquatLogsGivesBackTheSharedValues) {
       "  mass_scale.trunk: {lower: 0.7, upper: 1.4}\n  kp_scale.legs: {lower: 0.6, upper: 1.4}\n",
       kNoisySignals);
   useSmoothSim(cfg.options, 0.0005);
+  cfg.options.max_iterations = 25;
   const IdentifySummary s = identify(m, {log}, cfg.params, cfg.options);
   for (int i = 0; i < truth.size(); ++i) {
     const int k = cfg.params.find(truth.params[i].name);

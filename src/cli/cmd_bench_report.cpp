@@ -322,7 +322,7 @@ std::optional<Section> identificationDraws(const Report& r) {
   if (!in) return std::nullopt;
   std::ostringstream text;
   text << in.rdbuf();
-  return Section{"identification-draws", text.str() + footer(r, {r.command("identify_draws")})};
+  return Section{"identification_draws", text.str() + footer(r, {r.command("identify_draws")})};
 }
 
 std::vector<Section> sections(const Report& r) {
