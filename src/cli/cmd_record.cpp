@@ -1,14 +1,13 @@
 // simplan record: a synthetic experiment log (docs/formats.md, "Experiment log") of a planning run's
 // best motion, of a target CSV, or of a problem's straight path from start to goal, on the robot
 // with hidden parameter values, sensor noise and biases.
-#include <nlohmann/json.hpp>
-
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <sstream>
 
 #include "cli/commands.hpp"
+#include "cli/run_result.hpp"
 #include "config/csv_reader.hpp"
 #include "simplan/error.hpp"
 #include "simplan/identify.hpp"
@@ -105,14 +104,7 @@ int runRecord(const RecordArgs& args) {
   // A run folder names its problem in result.json.
   std::string problem_path = args.source, trajectory;
   if (fs::is_directory(args.source)) {
-    const std::string rj = (fs::path(args.source) / "result.json").string();
-    std::ifstream in(rj);
-    if (!in) throw Error(rj, 0, "", "cannot open file (is this a planning run's folder?)");
-    try {
-      problem_path = nlohmann::json::parse(in).at("problem").get<std::string>();
-    } catch (const nlohmann::json::exception& e) {
-      throw Error(rj, 0, "problem", std::string("not a planning result: ") + e.what());
-    }
+    problem_path = runProblem(args.source);
     trajectory = (fs::path(args.source) / "best_trajectory.csv").string();
   }
   if (!args.targets.empty()) trajectory = args.targets;

@@ -1,11 +1,9 @@
 // simplan refine: stage 2 (Ipopt on smoothed rollouts) on the best genes of a planning run.
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 
-#include <nlohmann/json.hpp>
-
 #include "cli/commands.hpp"
+#include "cli/run_result.hpp"
 #include "simplan/error.hpp"
 #include "simplan/planner.hpp"
 #include "simplan/problem.hpp"
@@ -13,17 +11,7 @@
 namespace simplan::cli {
 
 int runRefine(const RefineArgs& args) {
-  std::string problem_path = args.problem;
-  if (problem_path.empty()) {
-    const std::string path = (std::filesystem::path(args.run_dir) / "result.json").string();
-    std::ifstream in(path);
-    if (!in) throw Error(path, 0, "", "cannot open file (is this a planning run's folder?)");
-    try {
-      problem_path = nlohmann::json::parse(in).at("problem").get<std::string>();
-    } catch (const nlohmann::json::exception& e) {
-      throw Error(path, 0, "problem", std::string("not a planning result: ") + e.what());
-    }
-  }
+  const std::string problem_path = args.problem.empty() ? runProblem(args.run_dir) : args.problem;
   const Model model = loadRobot(robotPathOf(problem_path), {});
   const Problem problem = readProblem(problem_path, model);
   const MotionObjective objective(model, problem);

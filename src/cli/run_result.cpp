@@ -21,6 +21,15 @@ nlohmann::json readRunResult(const std::string& run_dir) {
   }
 }
 
+std::string runProblem(const std::string& run_dir) {
+  const nlohmann::json result = readRunResult(run_dir);
+  try {
+    return result.at("problem").get<std::string>();
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(runResultPath(run_dir), 0, "problem", std::string("not a planning result: ") + e.what());
+  }
+}
+
 VecX runGene(const nlohmann::json& result, const std::string& result_path, int dim) {
   std::vector<double> g;
   try {
