@@ -298,7 +298,7 @@ ExperimentLog recordExperiment(const Model& model, const ParameterSet& set, cons
 // throws Error when x_true or the targets do not fit the model;
 void checkRecordInputs(const Model& model, const ParameterSet& set, const VecX& x_true, const RecordSpec& spec);
 // a log of the spec's targets that starts at the true state (q, v), read through the encoders of
-// `cal`, every reading NaN;
+// `cal`, every reading NaN, naming the robot by its absolute path;
 ExperimentLog unmeasuredLog(const Model& model, const RecordSpec& spec, const Calibration& cal, const VecX& q,
                             const VecX& v);
 // the frame of the log's IMU (throws Error naming the sidecar when the robot has no such link);

@@ -30,7 +30,7 @@ namespace fs = std::filesystem;
 namespace {
 
 struct Fit {
-  VecX truth, value, std, std_noise, std_law;
+  VecX truth, value, std, std_noise, std_law, std_start;
   std::array<double, kSignalCount> rms_before{}, rms_after{};
   double seconds = 0, smoothing = -1;
   int iterations = 0;
@@ -54,7 +54,8 @@ VecX fromJson(const nlohmann::json& a) {
 
 nlohmann::json toJson(const Fit& f) {
   return {{"truth", toJson(f.truth)},       {"value", toJson(f.value)},        {"std", toJson(f.std)},
-          {"std_noise", toJson(f.std_noise)}, {"std_law", toJson(f.std_law)},  {"rms_before", f.rms_before},
+          {"std_noise", toJson(f.std_noise)}, {"std_law", toJson(f.std_law)},
+          {"std_start", toJson(f.std_start)},  {"rms_before", f.rms_before},
           {"rms_after", f.rms_after},       {"seconds", f.seconds},            {"smoothing", f.smoothing},
           {"iterations", f.iterations},     {"termination", f.termination}};
 }
@@ -66,6 +67,7 @@ Fit fitFromJson(const nlohmann::json& j) {
   f.std = fromJson(j.at("std"));
   f.std_noise = fromJson(j.at("std_noise"));
   f.std_law = fromJson(j.at("std_law"));
+  f.std_start = fromJson(j.at("std_start"));
   f.rms_before = j.at("rms_before").get<std::array<double, kSignalCount>>();
   f.rms_after = j.at("rms_after").get<std::array<double, kSignalCount>>();
   f.seconds = j.at("seconds").get<double>();
@@ -74,6 +76,9 @@ Fit fitFromJson(const nlohmann::json& j) {
   f.termination = j.at("termination").get<std::string>();
   return f;
 }
+
+// Parameters whose own value is 0: drawn within +-offset_range, and their errors given absolutely.
+bool isOffset(const ParameterDef& p) { return p.kind == ParamKind::JointOffset || p.kind == ParamKind::ComOffset; }
 
 // A uniform double in [0, 1) from the top 53 bits: the same on every standard library.
 double uniform(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
@@ -86,13 +91,9 @@ VecX drawHidden(const Model& model, const ParameterSet& set, double range, doubl
   for (int i = 0; i < set.size(); ++i) {
     const ParameterDef& p = set.params[i];
     const double u = 2 * uniform(rng) - 1;
-    switch (p.kind) {
-      case ParamKind::JointOffset:
-      case ParamKind::ComOffset: x[i] = offset_range * u; break;
-      case ParamKind::SensorBias:
-        throw Error(set.path, p.line, p.name, "bench identify draws no sensor bias (fit it in your own study)");
-      default: x[i] = currentValue(model, set, p) * (1 + range * u);
-    }
+    if (p.kind == ParamKind::SensorBias)
+      throw Error(set.path, p.line, p.name, "bench identify draws no sensor bias (fit it in your own study)");
+    x[i] = isOffset(p) ? offset_range * u : currentValue(model, set, p) * (1 + range * u);
     x[i] = std::clamp(x[i], p.lower, p.upper);
   }
   return x;
@@ -103,7 +104,7 @@ std::string cell(const ParameterDef& p, double truth, double value, double stdev
   char buf[64];
   const double err = value - truth;
   const double z = stdev > 0 ? err / stdev : std::nan("");
-  if (p.kind == ParamKind::JointOffset || p.kind == ParamKind::ComOffset || truth == 0)
+  if (isOffset(p) || truth == 0)
     std::snprintf(buf, sizeof buf, "%+.4f (%.2g)", err, z);
   else
     std::snprintf(buf, sizeof buf, "%+.1f%% (%.2g)", 100 * err / std::abs(truth), z);
@@ -165,6 +166,7 @@ int runBenchIdentify(const BenchIdentifyArgs& args) {
           }
         }
         if (!reused) {
+          fs::create_directories(file.parent_path());
           std::vector<ExperimentLog> logs;
           for (int k = 1; k <= 2; ++k) {
             NoiseModel noise = noise0;
@@ -176,8 +178,6 @@ int runBenchIdentify(const BenchIdentifyArgs& args) {
             ExperimentLog& log = logs.back();
             log.csv_path = (file.parent_path() / ("log_" + label + "_" + std::to_string(k) + ".csv")).string();
             log.sidecar_path = sidecarPathOf(log.csv_path);
-            log.robot = fs::absolute(log.robot).lexically_normal().string();
-            fs::create_directories(file.parent_path());
             writeLog(log, model, "synthetic: {engine: " + engine + ", noise_seed: " + std::to_string(noise.seed) + "}\n");
           }
           std::fprintf(stderr, "bench identify: %s, draw %d, experiment %c: fitting ...\n", engine.c_str(), d + 1, 'a' + r);
@@ -187,13 +187,14 @@ int runBenchIdentify(const BenchIdentifyArgs& args) {
           for (int i = 0; i < P; ++i)
             if (std::find(absent.begin(), absent.end(), set.params[i].name) != absent.end()) fit.truth[i] = std::nan("");
           fit.value = s.x;
-          fit.std.resize(P), fit.std_noise.resize(P), fit.std_law.resize(P);
-          for (int i = 0; i < P; ++i)
-            fit.std[i] = s.estimates[i].std, fit.std_noise[i] = s.estimates[i].std_noise, fit.std_law[i] = s.estimates[i].std_law;
+          fit.std.resize(P), fit.std_noise.resize(P), fit.std_law.resize(P), fit.std_start.resize(P);
+          for (int i = 0; i < P; ++i) {
+            const ParameterEstimate& e = s.estimates[i];
+            fit.std[i] = e.std, fit.std_noise[i] = e.std_noise, fit.std_law[i] = e.std_law, fit.std_start[i] = e.std_start;
+          }
           fit.rms_before = s.rms_before, fit.rms_after = s.rms_after;
           fit.seconds = s.wall_seconds, fit.smoothing = s.smoothing, fit.iterations = s.iterations;
           fit.termination = s.termination;
-          fs::create_directories(file.parent_path());
           writeFileAtomically(file.string(), toJson(fit).dump(1) + "\n");
         }
         std::fprintf(stderr, "bench identify: %s, draw %d, experiment %c: %s in %.0f s (%d iterations)\n", engine.c_str(),
@@ -223,7 +224,7 @@ int runBenchIdentify(const BenchIdentifyArgs& args) {
     md << "| largest error |";
     for (int i = 0; i < set.size(); ++i) {
       double worst = -1;
-      bool relative = !(set.params[i].kind == ParamKind::JointOffset || set.params[i].kind == ParamKind::ComOffset);
+      const bool relative = !isOffset(set.params[i]);
       for (const Fit& f : fits)
         if (!std::isnan(f.truth[i]))
           worst = std::max(worst, std::abs(f.value[i] - f.truth[i]) / (relative && f.truth[i] != 0 ? std::abs(f.truth[i]) : 1.0));

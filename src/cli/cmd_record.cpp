@@ -132,7 +132,6 @@ int runRecord(const RecordArgs& args) {
                              : recordExperiment(model, truth, x_true, noise, spec);
   log.csv_path = csvPathOf(args.out);
   log.sidecar_path = sidecarPathOf(args.out);
-  log.robot = fs::absolute(log.robot).lexically_normal().string();
   const fs::path parent = fs::path(log.csv_path).parent_path();
   if (!parent.empty()) fs::create_directories(parent);
   std::ostringstream extra;

@@ -2,6 +2,7 @@
 // The recorder and the fit share predictLog(), so that a noise-free log recorded with the hidden
 // values is reproduced exactly by the fit at those values.
 #include <cmath>
+#include <filesystem>
 #include <limits>
 #include <random>
 
@@ -102,7 +103,9 @@ void channelResiduals(const Model& m, const MatX& pred, const MatX& meas, int ro
 ExperimentLog unmeasuredLog(const Model& model, const RecordSpec& spec, const Calibration& cal, const VecX& q,
                             const VecX& v) {
   ExperimentLog log;
+  // Absolute, since a sidecar's relative paths are read relative to the sidecar.
   log.robot = model.overlay_path.empty() ? model.urdf_path : model.overlay_path;
+  if (!log.robot.empty()) log.robot = std::filesystem::absolute(log.robot).lexically_normal().string();
   log.sample_period = spec.sample_period;
   log.environment = spec.environment;
   log.imu_frame = spec.imu_frame.empty() ? model.bodies[0].name : spec.imu_frame;
