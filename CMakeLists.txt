@@ -80,6 +80,7 @@ add_library(simplan_core STATIC
   src/model/mesh_io.cpp
   src/model/convex_hull.cpp
   src/model/primitive_sampling.cpp
+  src/model/farthest_point.cpp
   src/dynamics/kinematics.cpp
   src/dynamics/aba.cpp
   src/dynamics/lanes.cpp
@@ -140,6 +141,7 @@ add_executable(simplan
   src/cli/cmd_sim.cpp
   src/cli/cmd_bench.cpp
   src/cli/cmd_bench_accuracy.cpp
+  src/cli/cmd_bench_vertices.cpp
   src/cli/cmd_plan.cpp
   src/cli/cmd_settle.cpp
   src/cli/cmd_bench_search.cpp

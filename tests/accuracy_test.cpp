@@ -15,6 +15,7 @@
 #include "simplan/robot_loader.hpp"
 #include "simplan/simulator.hpp"
 #include "simulator/accuracy.hpp"
+#include "test_util.hpp"
 
 namespace fs = std::filesystem;
 
@@ -215,6 +216,36 @@ TEST(Accuracy, DivergenceIsReportedNotThrown) {
   EXPECT_TRUE(coarse.diverged);
   EXPECT_LT(coarse.steps, 10);
   EXPECT_TRUE(std::isnan(accuracy::compare(m, fine, coarse).rms_joint));
+}
+
+// geometry.max_vertices under the patch law, where a link's stiffness does not depend on its vertex
+// count, changes only the shape: G1 (mesh collision geometry, 27,956 hull vertices) toppling onto its
+// hands and knees through hulls cut to 128 vertices a link lands where the full hulls land, within
+// a few times the full geometry's own error at half the time step. A reduction that kept the wrong
+// vertices (or moved them) would land elsewhere.
+TEST(Accuracy, ReducedMeshHullsLandWhereTheFullHullsLand) {
+  const std::string shared = test::sharedRobotsDir();
+  if (shared.empty()) GTEST_SKIP() << "../shared/robots is absent";
+  const std::string overlay = std::string(SIMPLAN_SOURCE_DIR) + "/bench/robots/unitree_g1_patch.yaml";
+  const Model full = loadRobot(overlay);
+  LoadOptions o;
+  o.max_vertices = 128;
+  const Model cut = loadRobot(overlay, o);
+  ASSERT_LT(cut.nvertex(), full.nvertex() / 5);
+  const accuracy::Trajectory a = accuracy::simulate(accuracy::toppleScenario(full, 2.0), 1e-3);
+  const accuracy::Trajectory b = accuracy::simulate(accuracy::toppleScenario(cut, 2.0), 1e-3);
+  const accuracy::Trajectory half = accuracy::simulate(accuracy::toppleScenario(full, 2.0), 5e-4);
+  ASSERT_FALSE(a.diverged || b.diverged || half.diverged);
+  auto rootRms = [&](const accuracy::Trajectory& x) {
+    double s = 0;
+    for (size_t k = 0; k < a.q.size(); ++k) s += (x.q[k].head<3>() - a.q[k].head<3>()).squaredNorm();
+    return std::sqrt(s / a.q.size());
+  };
+  // It does fall: the root ends far from where it started.
+  EXPECT_GT((a.q.back().head<3>() - a.q.front().head<3>()).norm(), 0.2);
+  const double cut_error = rootRms(b), step_error = rootRms(half);
+  EXPECT_LT(cut_error, std::max(3 * step_error, 0.005)) << "the time step's own error: " << step_error;
+  EXPECT_LT(accuracy::compare(full, a, b).rms_attitude, 0.01);
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <numbers>
+#include <numeric>
 #include <random>
 #include <string>
 #include <vector>
@@ -16,6 +17,7 @@
 
 #include "simplan/error.hpp"
 #include "simplan/geometry.hpp"
+#include "test_util.hpp"
 
 namespace fs = std::filesystem;
 using simplan::Vec3;
@@ -545,4 +547,90 @@ TEST(RobotMeshes, AtlasObjHullContainsItsVertices) {
   const ConvexHull hull = convexHull(m.vertices);
   ASSERT_FALSE(hull.faces.empty());
   expectValidHull(hull, m.vertices);
+}
+
+// --- Farthest-point subsets (geometry.max_vertices) ---------------------------------------------
+
+namespace {
+
+// Largest distance from a dropped point to its nearest kept one, by brute force.
+double coverageOf(const std::vector<Vec3>& pts, const std::vector<int>& kept) {
+  std::vector<char> in(pts.size(), 0);
+  for (int k : kept) in[k] = 1;
+  double worst = 0;
+  for (size_t i = 0; i < pts.size(); ++i) {
+    if (in[i]) continue;
+    double best = 1e300;
+    for (int k : kept) best = std::min(best, (pts[i] - pts[k]).norm());
+    worst = std::max(worst, best);
+  }
+  return worst;
+}
+
+}  // namespace
+
+TEST(FarthestPointSubset, KeepsAtMostTheBudgetAndEverythingUnderIt) {
+  std::mt19937 rng(3);
+  std::normal_distribution<double> g(0, 1);
+  std::vector<Vec3> pts;
+  for (int i = 0; i < 300; ++i) pts.emplace_back(g(rng), 0.5 * g(rng), 0.2 * g(rng));
+  for (int budget : {1, 2, 7, 64, 299, 300, 1000}) {
+    const PointSubset s = farthestPointSubset(pts, budget);
+    ASSERT_EQ(s.kept.size(), std::min<size_t>(budget, pts.size())) << budget;
+    EXPECT_TRUE(std::is_sorted(s.kept.begin(), s.kept.end()));
+    EXPECT_EQ(std::adjacent_find(s.kept.begin(), s.kept.end()), s.kept.end()) << "no index twice";
+    EXPECT_NEAR(s.coverage, coverageOf(pts, s.kept), 1e-12) << budget;
+    if (budget >= 300) {
+      EXPECT_EQ(s.coverage, 0);
+    }
+  }
+  EXPECT_NE(simplan::test::errorOf([&] { farthestPointSubset(pts, 0); }), "");
+  // With room for them, the extreme points come first: a sampled box keeps its 8 corners.
+  const std::vector<Vec3> box = sampleBox(Vec3(0.2, 0.1, 0.05), 0.02);
+  for (int budget : {8, 26, 40}) {
+    const PointSubset s = farthestPointSubset(box, budget);
+    int corners = 0;
+    for (int k : s.kept) corners += (box[k].cwiseAbs() - Vec3(0.1, 0.05, 0.025)).cwiseAbs().maxCoeff() < 1e-12;
+    EXPECT_EQ(corners, 8) << budget;
+  }
+}
+
+// On real mesh hulls (G1's collision meshes): every dropped hull vertex lies inside the kept
+// vertices' hull within the coverage, the coverage shrinks as the budget grows, and it is within the
+// factor 2 of the optimum that farthest-point sampling guarantees for the k-centre problem, checked
+// against random subsets of the same size (no subset can beat the optimum).
+TEST(FarthestPointSubset, KeepsRealMeshHullsWithinItsCoverage) {
+  const fs::path dir = fs::path(robotsDir()) / "unitree_g1/robots/g1_description/meshes";
+  if (!fs::is_directory(dir)) GTEST_SKIP() << "robot meshes not found at " << dir;
+  int tested = 0;
+  std::mt19937 rng(5);
+  for (const char* name : {"pelvis_contour_link.STL", "left_knee_link.STL", "left_wrist_yaw_link.STL", "head_link.STL"}) {
+    const fs::path file = dir / name;
+    if (!fs::exists(file)) continue;
+    const std::vector<Vec3> hullPts = convexHull(readMesh(file.string()).vertices).vertices;
+    ASSERT_GT(hullPts.size(), 100u) << name;
+    double previous = 1e300;
+    for (int budget : {16, 64, 256}) {
+      const PointSubset s = farthestPointSubset(hullPts, budget);
+      std::vector<Vec3> kept;
+      for (int k : s.kept) kept.push_back(hullPts[k]);
+      const ConvexHull reduced = convexHull(kept);
+      ASSERT_FALSE(reduced.planes.empty()) << name;
+      double outside = 0;
+      for (const Vec3& p : hullPts)
+        for (const auto& pl : reduced.planes) outside = std::max(outside, pl.head<3>().dot(p) - pl[3]);
+      EXPECT_LE(outside, s.coverage + 1e-12) << name << " at " << budget;
+      EXPECT_LT(s.coverage, previous) << name << " at " << budget;
+      previous = s.coverage;
+      for (int trial = 0; trial < 5; ++trial) {
+        std::vector<int> idx(hullPts.size());
+        std::iota(idx.begin(), idx.end(), 0);
+        std::shuffle(idx.begin(), idx.end(), rng);
+        idx.resize(budget);
+        EXPECT_LE(s.coverage, 2 * coverageOf(hullPts, idx) + 1e-12) << name << " at " << budget;
+      }
+    }
+    ++tested;
+  }
+  if (tested == 0) GTEST_SKIP() << "none of the G1 meshes named here are in " << dir;
 }

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <tinyxml2.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -220,6 +221,53 @@ TEST(RobotLoader, MeshVerticesAreHullVerticesOfTheScaledMesh) {
   EXPECT_LT(worst, 0.01);
 }
 
+// geometry.max_vertices on a mesh robot: every link keeps min(budget, its own count), a per-link
+// budget wins over the robot's, the kept vertices are the link's own (a subset of the full load's),
+// and nothing else about the model changes.
+TEST(RobotLoader, MaxVerticesKeepsASubsetOfEachLinkWithinItsBudget) {
+  const std::string shared = test::sharedRobotsDir();
+  if (shared.empty()) GTEST_SKIP() << "../shared/robots is absent";
+  const std::string g1 = shared + "/unitree_g1/robots/g1_description/g1_29dof_rev_1_0.urdf";
+  const Model full = loadRobot(g1);
+  LoadOptions o;
+  o.max_vertices = 40;
+  const Model cut = loadRobot(g1, o);
+  ASSERT_EQ(cut.frames.size(), full.frames.size());
+  EXPECT_EQ(cut.totalMass(), full.totalMass());
+  int reduced = 0;
+  for (size_t f = 0; f < full.frames.size(); ++f) {
+    std::vector<Vec3> all, kept;
+    for (int v = 0; v < full.nvertex(); ++v)
+      if (full.vertex_frame[v] == static_cast<int>(f)) all.push_back(full.vertices[v]);
+    for (int v = 0; v < cut.nvertex(); ++v)
+      if (cut.vertex_frame[v] == static_cast<int>(f)) kept.push_back(cut.vertices[v]);
+    const std::string& name = full.frames[f].name;
+    EXPECT_EQ(cut.frames[f].geometry_vertices, static_cast<int>(all.size())) << name;
+    EXPECT_EQ(kept.size(), std::min<size_t>(all.size(), 40)) << name;
+    for (const Vec3& k : kept)
+      EXPECT_TRUE(std::any_of(all.begin(), all.end(), [&](const Vec3& a) { return a == k; })) << name;
+    if (all.size() > 40) {
+      ++reduced;
+      EXPECT_GT(cut.frames[f].decimation_coverage, 0) << name;
+    } else {
+      EXPECT_EQ(cut.frames[f].decimation_coverage, 0) << name;
+    }
+  }
+  EXPECT_GT(reduced, 10);  // G1's mesh links have hundreds to thousands of hull vertices
+
+  // A link's own budget applies to the links it matches, the robot's to the rest.
+  const std::string dir = test::freshTempDir("RobotLoader", "max_vertices");
+  const std::string ov = dir + "/g1.yaml";
+  std::ofstream(ov) << "urdf: " << g1 << "\ngeometry:\n  max_vertices: 100\n  link_max_vertices: {\"*_knee_link\": 12}\n";
+  const Model mixed = loadRobot(ov);
+  for (size_t f = 0; f < mixed.frames.size(); ++f) {
+    int n = 0;
+    for (int v = 0; v < mixed.nvertex(); ++v) n += mixed.vertex_frame[v] == static_cast<int>(f);
+    const int budget = mixed.frames[f].name.ends_with("_knee_link") ? 12 : 100;
+    EXPECT_EQ(n, std::min(budget, mixed.frames[f].geometry_vertices)) << mixed.frames[f].name;
+  }
+}
+
 TEST(RobotLoader, FixedJointsMergeInertiaByParallelAxisTheorem) {
   // Two point-like masses on a fixed joint: the merged body has the closed-form CoM and inertia.
   const std::string urdf = writeTemp("merge.urdf", R"(<robot name="m">
@@ -358,6 +406,17 @@ TEST(RobotLoader, OverlayErrorsNameFileLineAndKey) {
   f = overlay("feet: {left: a, right: nope}\n");
   e = test::errorOf([&] { loadRobot(f); });
   EXPECT_NE(e.find("feet.right"), std::string::npos) << e;
+
+  f = overlay("geometry:\n  max_vertices: 0\n");
+  e = test::errorOf([&] { loadRobot(f); });
+  EXPECT_NE(e.find(f + ":3"), std::string::npos) << e;
+  EXPECT_NE(e.find("geometry.max_vertices"), std::string::npos) << e;
+
+  f = overlay("geometry:\n  link_max_vertices: {\"arm*\": 8}\n");
+  e = test::errorOf([&] { loadRobot(f); });
+  EXPECT_NE(e.find(f + ":3"), std::string::npos) << e;
+  EXPECT_NE(e.find("geometry.link_max_vertices.arm*"), std::string::npos) << e;
+  EXPECT_NE(e.find("matches no link"), std::string::npos) << e;
 
   f = overlay("joints: [1, 2\n");
   e = test::errorOf([&] { loadRobot(f); });

@@ -38,6 +38,21 @@ std::vector<Vec3> sampleSphere(double radius, double spacing);
 std::vector<Vec3> sampleCylinder(double radius, double length, double spacing);
 std::vector<Vec3> sampleCapsule(double radius, double length, double spacing);
 
+// Farthest-point sampling: at most `budget` of the points. When the budget allows, the points
+// farthest along the 26 directions of a cube's faces, edges and corners are kept first (a box keeps
+// its corners, a sole its support polygon's); otherwise the first is the point farthest from the
+// centroid. Each next one is the point farthest from those already kept (ties: the lowest index), so
+// the rest spread evenly. `kept` holds input indices in increasing order; with budget >= the number
+// of points every point is kept. `coverage` is the largest distance from a dropped point to its
+// nearest kept point (0 when none is dropped): every dropped point lies within it of the kept
+// points' convex hull, so reducing a hull this way moves its surface inwards by at most that much.
+// Deterministic; budget must be >= 1.
+struct PointSubset {
+  std::vector<int> kept;
+  double coverage = 0;
+};
+PointSubset farthestPointSubset(const std::vector<Vec3>& points, int budget);
+
 struct Sphere {
   Vec3 center = Vec3::Zero();
   double radius = 0;

@@ -87,6 +87,10 @@ struct Frame {
   std::string name;
   int body = -1;
   Pose placement;  // the link frame in the body frame
+  // Contact vertices its collision geometry gave, before `geometry.max_vertices`, and the largest
+  // distance from a dropped one to those kept (0 when none was dropped) [m].
+  int geometry_vertices = 0;
+  double decimation_coverage = 0;
 };
 
 // Defaults serve a robot that has no overlay; a robot's overlay normally sets its own.

@@ -165,6 +165,41 @@ std::optional<Section> accuracy(const Report& r) {
   return Section{"accuracy", s + footer(r, {r.command("accuracy")})};
 }
 
+// bench vertices: each robot overlay's budgets against its full contact geometry.
+std::optional<Section> vertices(const Report& r) {
+  const auto names = r.glob("vertices_");
+  if (names.empty()) return std::nullopt;
+  std::string s =
+      "| robot | contact law | scenario | max_vertices | vertices | coverage [mm] | steps/s | speed | root end error [m] | "
+      "root RMS error [m] | attitude RMS error [rad] | joint RMS error [rad] |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  std::vector<std::string> cmds;
+  for (const auto& n : names) {
+    const json j = r.read(n + ".json");
+    for (const auto& [scenario, rows] : j.at("scenarios").items()) {
+      const json half = j.at("half_step_errors").at(scenario);
+      auto errors = [](const json& e) {
+        return fmt("%.4f", e.value("root_end_error_m", NAN)) + " | " + fmt("%.4f", e.value("root_rms_error_m", NAN)) +
+               " | " + fmt("%.4f", e.value("rms_attitude_rad", NAN)) + " | " + fmt("%.4f", e.value("rms_joint_rad", NAN));
+      };
+      const std::string head = "| " + j.value("robot", n) + " | " + j.value("contact_law", "?") + " | " + scenario + " | ";
+      s += head + "full, dt 0.5 ms | | | | | " + errors(half) + " |\n";
+      for (const auto& row : rows) {
+        const bool full = row.at("max_vertices").is_null();
+        s += head + (full ? std::string("full") : std::to_string(row.at("max_vertices").get<int>())) + " | " +
+             thousands(row.value("vertices", 0)) + " | " + fmt("%.1f", 1000 * row.value("coverage_m", NAN)) + " | " +
+             thousands(row.value("steps_per_s", NAN)) + " | " + fmt("%.2fx", row.value("speed_vs_full", NAN)) + " | " +
+             (row.value("diverged", false) ? std::string("diverged | | |") : errors(row)) + " |\n";
+      }
+    }
+    cmds.push_back(r.command(n));
+  }
+  s += "\nEach budget against the full contact geometry's run of the same scenario at 1 ms; \"full, dt 0.5 ms\" is the "
+       "full geometry at half the step against the same run (the time step's own error). Coverage: the largest "
+       "distance from a dropped vertex to the kept ones. Steps/s: one core, median of the repeats, the budgets "
+       "alternating within each repeat.\n";
+  return Section{"vertices", s + footer(r, cmds)};
+}
+
 // bench rollouts: 1 thread against N threads, or under mpirun 1 rank against N ranks of 1 thread.
 std::optional<Section> rollouts(const Report& r, const std::string& name) {
   const json j = r.read(name + ".json");
@@ -327,7 +362,7 @@ std::optional<Section> identificationDraws(const Report& r) {
 
 std::vector<Section> sections(const Report& r) {
   std::vector<Section> out;
-  for (const auto& s : {dynamics(r), simulator(r), accuracy(r), rollouts(r, "rollouts"), rollouts(r, "mpi"),
+  for (const auto& s : {dynamics(r), simulator(r), accuracy(r), vertices(r), rollouts(r, "rollouts"), rollouts(r, "mpi"),
                         search(r), robustness(r), replay(r), refine(r), identification(r),
                         identificationDraws(r)})
     if (s) out.push_back(*s);

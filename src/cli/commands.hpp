@@ -19,6 +19,7 @@ struct RobotArgs {
   std::vector<std::string> package_paths;  // NAME=DIR
   bool fixed_base = false;
   bool ignore_missing_meshes = false;
+  std::optional<int> max_vertices;
   LoadOptions options() const;
 };
 
@@ -61,11 +62,21 @@ struct BenchSimArgs {
 int runBenchSim(const BenchSimArgs& args);
 
 struct BenchAccuracyArgs {
-  RobotArgs robot{"humanoid32", {}, false, false};
+  RobotArgs robot{"humanoid32", {}, false, false, {}};
   double duration = 0;  // simulated time of each scenario [s]; 0: 2 s knee contact, 1 s flight
   bool json = false;
 };
 int runBenchAccuracy(const BenchAccuracyArgs& args);
+
+struct BenchVerticesArgs {
+  RobotArgs robot;
+  std::vector<int> budgets{16, 32, 64, 128};  // geometry.max_vertices values, each against the full geometry
+  double duration = 3.0;                      // simulated time per run [s]
+  int repeats = 3;
+  double tilt = 0.3;  // the topple's initial forward pitch [rad]
+  bool json = false;
+};
+int runBenchVertices(const BenchVerticesArgs& args);
 
 }  // namespace simplan::cli
 

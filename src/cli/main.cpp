@@ -25,6 +25,9 @@ void addRobotOptions(CLI::App* cmd, simplan::cli::RobotArgs& r, bool allow_fixed
   cmd->add_flag("--ignore-missing-meshes", r.ignore_missing_meshes,
                 "treat a missing collision mesh as a warning instead of an error");
   if (allow_fixed_base) cmd->add_flag("--fixed-base", r.fixed_base, "fix the root link to the world");
+  cmd->add_option("--max-vertices", r.max_vertices,
+                  "keep at most N contact vertices per link (overrides the overlay's geometry.max_vertices)")
+      ->check(CLI::PositiveNumber);
 }
 
 }  // namespace
@@ -163,6 +166,8 @@ int main(int argc, char** argv) {
   auto* bsim_cmd = bench_cmd->add_subcommand("sim", "time the topple scenario (reference Fig. 2)");
   bsim_cmd->add_option("--robot", bsim.robot.robot, "URDF, overlay .yaml or bundled robot name")->required();
   bsim_cmd->add_option("--package-path", bsim.robot.package_paths, "resolve package://NAME/ to DIR (NAME=DIR)");
+  bsim_cmd->add_option("--max-vertices", bsim.robot.max_vertices, "keep at most N contact vertices per link")
+      ->check(CLI::PositiveNumber);
   bsim_cmd->add_option("--steps", bsim.steps, "steps of 1 ms per run")->check(CLI::PositiveNumber);
   bsim_cmd->add_option("--repeats", bsim.repeats, "runs per engine; the median is reported")->check(CLI::PositiveNumber);
   bsim_cmd->add_option("--tilt", bsim.tilt, "initial forward pitch of the root [rad]");
@@ -174,6 +179,18 @@ int main(int argc, char** argv) {
   bacc_cmd->add_option("--duration", bacc.duration, "simulated time of each scenario [s] (default 2 s knee contact, 1 s flight)")
       ->check(CLI::PositiveNumber);
   bacc_cmd->add_flag("--json", bacc.json, "print one JSON object");
+  simplan::cli::BenchVerticesArgs bvert;
+  auto* bvert_cmd = bench_cmd->add_subcommand(
+      "vertices", "speed and accuracy at several geometry.max_vertices against the full contact geometry");
+  bvert_cmd->add_option("robot", bvert.robot.robot, "URDF file, robot overlay .yaml, or bundled robot name")->required();
+  bvert_cmd->add_option("--package-path", bvert.robot.package_paths, "resolve package://NAME/ to DIR (NAME=DIR, repeatable)");
+  bvert_cmd->add_option("--max-vertices", bvert.budgets, "budgets per link, comma separated (default 16,32,64,128)")
+      ->delimiter(',')
+      ->check(CLI::PositiveNumber);
+  bvert_cmd->add_option("--duration", bvert.duration, "simulated time per run [s]")->check(CLI::PositiveNumber);
+  bvert_cmd->add_option("--repeats", bvert.repeats, "runs per budget; the median is reported")->check(CLI::PositiveNumber);
+  bvert_cmd->add_option("--tilt", bvert.tilt, "initial forward pitch of the topple [rad]");
+  bvert_cmd->add_flag("--json", bvert.json, "print one JSON object instead of the tables");
 
   simplan::cli::BenchSearchArgs bsearch;
   auto* bsearch_cmd = bench_cmd->add_subcommand("search", "planning runs at a fixed budget: problems x algorithms x seeds");
@@ -278,6 +295,7 @@ int main(int argc, char** argv) {
     if (*bsearch_cmd) return simplan::cli::runBenchSearch(bsearch);
     if (*bsim_cmd) return simplan::cli::runBenchSim(bsim);
     if (*bacc_cmd) return simplan::cli::runBenchAccuracy(bacc);
+    if (*bvert_cmd) return simplan::cli::runBenchVertices(bvert);
   } catch (const simplan::Error& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 2;

@@ -7,6 +7,7 @@ LoadOptions RobotArgs::options() const {
   for (const auto& p : package_paths) addPackagePath(o, p);
   if (fixed_base) o.fixed_base = true;
   o.ignore_missing_meshes = ignore_missing_meshes;
+  o.max_vertices = max_vertices;
   return o;
 }
 

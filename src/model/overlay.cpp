@@ -64,7 +64,7 @@ Overlay readOverlay(const std::string& path) {
   }
 
   if (const auto g = root["geometry"]) {
-    r.checkKeys(g, "geometry", {"spacing", "link_spacing"});
+    r.checkKeys(g, "geometry", {"spacing", "link_spacing", "max_vertices", "link_max_vertices"});
     if (g["spacing"]) {
       o.spacing = r.toDouble(g["spacing"], "geometry.spacing");
       if (*o.spacing <= 0) r.fail(g["spacing"], "geometry.spacing", "must be positive");
@@ -77,6 +77,20 @@ Overlay readOverlay(const std::string& path) {
         const double v = r.toDouble(kv.second, key);
         if (v <= 0) r.fail(kv.second, key, "must be positive");
         o.link_spacing.push_back({pat, v, YamlReader::line(kv.first)});
+      }
+    }
+    if (g["max_vertices"]) {
+      o.max_vertices = r.toInt(g["max_vertices"], "geometry.max_vertices");
+      if (*o.max_vertices < 1) r.fail(g["max_vertices"], "geometry.max_vertices", "must be at least 1");
+    }
+    if (const auto lm = g["link_max_vertices"]) {
+      r.requireMap(lm, "geometry.link_max_vertices");
+      for (const auto& kv : lm) {
+        const std::string pat = kv.first.as<std::string>();
+        const std::string key = "geometry.link_max_vertices." + pat;
+        const int v = r.toInt(kv.second, key);
+        if (v < 1) r.fail(kv.second, key, "must be at least 1");
+        o.link_max_vertices.push_back({pat, static_cast<double>(v), YamlReader::line(kv.first)});
       }
     }
   }

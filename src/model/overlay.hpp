@@ -62,6 +62,8 @@ struct Overlay {
   std::map<std::string, std::string> package_paths;
   std::optional<double> spacing;
   std::vector<OverlayPattern> link_spacing;
+  std::optional<int> max_vertices;
+  std::vector<OverlayPattern> link_max_vertices;  // value: a whole number >= 1
   std::vector<OverlayJointRule> joint_rules;
   std::vector<OverlayMirrorPair> mirror;
   std::string left_foot, right_foot;

@@ -217,6 +217,7 @@ class Loader {
   void visit(const urdf::Link& link, int body, const Pose& placement, std::vector<InertiaSum>& inertias,
              std::vector<std::vector<Vec3>>& verts, std::vector<std::vector<int>>& vframe);
   double spacingFor(const std::string& link) const;
+  std::optional<int> maxVerticesFor(const std::string& link) const;
   void applyOverlay();
   int line(const std::string& link) const {
     auto it = xml_.link_line.find(link);
@@ -276,6 +277,15 @@ double Loader::spacingFor(const std::string& link) const {
   return h;
 }
 
+std::optional<int> Loader::maxVerticesFor(const std::string& link) const {
+  std::optional<int> budget = options_.max_vertices;
+  if (!budget && overlay_) budget = overlay_->max_vertices;
+  if (overlay_)
+    for (const auto& r : overlay_->link_max_vertices)
+      if (globMatch(r.pattern, link)) budget = static_cast<int>(r.value);
+  return budget;
+}
+
 void Loader::addLink(const urdf::Link& link, int body, const Pose& placement, InertiaSum& inertia,
                      std::vector<std::vector<Vec3>>& verts, std::vector<std::vector<int>>& vframe) {
   const int frame = static_cast<int>(m_.frames.size());
@@ -296,6 +306,7 @@ void Loader::addLink(const urdf::Link& link, int body, const Pose& placement, In
     inertia.add(in.mass, io.p, Ic);
   }
 
+  std::vector<Vec3> link_verts;  // body frame, every collision element of the link
   for (size_t ci = 0; ci < link.collision_array.size(); ++ci) {
     const auto& col = *link.collision_array[ci];
     if (!col.geometry) continue;
@@ -358,10 +369,19 @@ void Loader::addLink(const urdf::Link& link, int body, const Pose& placement, In
           throw Error(file_, col_line, link.name, "unsupported collision geometry");
       }
     }
-    for (const Vec3& v : local) {
-      verts[body].push_back(cp * v);
-      vframe[body].push_back(frame);
-    }
+    for (const Vec3& v : local) link_verts.push_back(cp * v);
+  }
+  m_.frames[frame].geometry_vertices = static_cast<int>(link_verts.size());
+  if (const auto budget = maxVerticesFor(link.name); budget && *budget < static_cast<int>(link_verts.size())) {
+    const geometry::PointSubset subset = geometry::farthestPointSubset(link_verts, *budget);
+    std::vector<Vec3> kept;
+    for (int i : subset.kept) kept.push_back(link_verts[i]);
+    link_verts = std::move(kept);
+    m_.frames[frame].decimation_coverage = subset.coverage;
+  }
+  for (const Vec3& v : link_verts) {
+    verts[body].push_back(v);
+    vframe[body].push_back(frame);
   }
 
   for (const auto& vis : link.visual_array) {
@@ -578,6 +598,12 @@ void Loader::applyOverlay() {
     bool hit = false;
     for (const Frame& f : m_.frames) hit = hit || globMatch(r.pattern, f.name);
     if (!hit) throw Error(of, r.line, "geometry.link_spacing." + r.pattern, "matches no link of " + m_.name);
+  }
+
+  for (const auto& r : o.link_max_vertices) {
+    bool hit = false;
+    for (const Frame& f : m_.frames) hit = hit || globMatch(r.pattern, f.name);
+    if (!hit) throw Error(of, r.line, "geometry.link_max_vertices." + r.pattern, "matches no link of " + m_.name);
   }
 
   for (const auto& g : o.contact_groups) {

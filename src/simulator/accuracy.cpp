@@ -77,6 +77,20 @@ Scenario kneeContactScenario(const Model& model, double duration, const KneeDrop
   return s;
 }
 
+Scenario toppleScenario(const Model& m, double duration, double tilt) {
+  Scenario sc;
+  sc.name = "topple";
+  sc.model = &m;
+  sc.env = Environment::flatGround();
+  const auto it = m.postures.find("stand");
+  const VecX posture = it != m.postures.end() ? it->second : VecX(VecX::Zero(m.nj()));
+  sc.q0 = configurationOnGround(m, posture, tilt);
+  sc.v0 = VecX::Zero(m.nv);
+  sc.target = [posture](double, VecX& q) { q = posture; };
+  sc.duration = duration;
+  return sc;
+}
+
 Scenario smoothFlightScenario(const Model& model, double duration) {
   const VecX stand = model.postures.count("stand") ? posture(model, "stand") : VecX::Zero(model.nj());
   Scenario s;

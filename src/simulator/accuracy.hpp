@@ -46,6 +46,11 @@ struct KneeDrop {
 };
 Scenario kneeContactScenario(const Model& model, double duration = 2.0, const KneeDrop& how = {});
 
+// The topple of `bench sim` (the reference's Fig. 2): the robot in `stand` (or the zero posture),
+// pitched forward by `tilt`, its lowest vertex on flat ground, its servos holding the posture while
+// it falls onto whatever is in front of it.
+Scenario toppleScenario(const Model& model, double duration = 3.0, double tilt = 0.3);
+
 // The robot in free fall (no environment), tumbling slowly, its joints tracking smooth sinusoids
 // around `stand` small enough that no servo reaches its effort limit: a smooth right-hand side.
 Scenario smoothFlightScenario(const Model& model, double duration = 1.0);
