@@ -81,6 +81,7 @@ add_library(simplan_core STATIC
   src/model/convex_hull.cpp
   src/model/primitive_sampling.cpp
   src/model/farthest_point.cpp
+  src/init_robot/guess.cpp
   src/dynamics/kinematics.cpp
   src/dynamics/aba.cpp
   src/dynamics/lanes.cpp
@@ -142,6 +143,7 @@ add_executable(simplan
   src/cli/cmd_bench.cpp
   src/cli/cmd_bench_accuracy.cpp
   src/cli/cmd_bench_vertices.cpp
+  src/cli/cmd_init_robot.cpp
   src/cli/cmd_plan.cpp
   src/cli/cmd_settle.cpp
   src/cli/cmd_bench_search.cpp

@@ -22,6 +22,7 @@ add_executable(simplan_tests
   export_test.cpp
   robustness_test.cpp
   files_test.cpp
+  init_robot_test.cpp
 )
 # Model identification (issue 6).
 target_sources(simplan_tests PRIVATE identify_test.cpp)

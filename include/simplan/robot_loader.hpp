@@ -18,6 +18,8 @@ struct LoadOptions {
   bool ignore_missing_meshes = false;
   // Overrides the overlay's primitive sampling spacing [m].
   std::optional<double> vertex_spacing;
+  // Read a URDF alone, even when an overlay named like it lies beside it (simplan init-robot).
+  bool bare = false;
   // Overrides the overlay's geometry.max_vertices (every link; link_max_vertices still apply).
   std::optional<int> max_vertices;
 };

@@ -101,6 +101,13 @@ struct PlanArgs {
 };
 int runPlan(const PlanArgs& args);
 
+struct InitRobotArgs {
+  RobotArgs robot;   // the URDF
+  std::string out;   // NAME.yaml
+  double seconds = 5.0;  // of PD hold in the standing check
+};
+int runInitRobot(const InitRobotArgs& args);
+
 struct SettleArgs {
   RobotArgs robot;
   std::string posture;  // an overlay posture name or a YAML file {joint: value}

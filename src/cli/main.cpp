@@ -47,6 +47,12 @@ int main(int argc, char** argv) {
   fd_cmd->add_option("--state", fd.state_file, "STATE.json: {\"q\": {joint: value}, \"v\": ..., \"tau\": ...}")
       ->required();
 
+  simplan::cli::InitRobotArgs initr;
+  auto* init_cmd = app.add_subcommand("init-robot", "write a commented robot overlay for a URDF, checked by simulating it");
+  addRobotOptions(init_cmd, initr.robot, false);
+  init_cmd->add_option("--out", initr.out, "the overlay to write (NAME.yaml)")->required();
+  init_cmd->add_option("--seconds", initr.seconds, "PD hold of the standing check [s]")->check(CLI::PositiveNumber);
+
   simplan::cli::SimArgs sim;
   auto* sim_cmd = app.add_subcommand("sim", "simulate under PD control and write the trajectory CSV");
   addRobotOptions(sim_cmd, sim.robot, true);
@@ -296,6 +302,7 @@ int main(int argc, char** argv) {
     if (*bsim_cmd) return simplan::cli::runBenchSim(bsim);
     if (*bacc_cmd) return simplan::cli::runBenchAccuracy(bacc);
     if (*bvert_cmd) return simplan::cli::runBenchVertices(bvert);
+    if (*init_cmd) return simplan::cli::runInitRobot(initr);
   } catch (const simplan::Error& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 2;

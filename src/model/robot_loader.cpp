@@ -727,7 +727,7 @@ Model loadRobot(const std::string& spec, const LoadOptions& options) {
   } else if (endsWith(spec, ".urdf") || endsWith(spec, ".xml")) {
     urdf_path = spec;
     const fs::path beside = fs::path(spec).replace_extension(".yaml");
-    if (fs::exists(beside)) overlay_path = beside.string();
+    if (!options.bare && fs::exists(beside)) overlay_path = beside.string();
   } else if (spec.find('/') == std::string::npos && !fs::exists(spec)) {
     const fs::path bundled = fs::path(bundledRobotsDir()) / spec / (spec + ".yaml");
     if (!fs::exists(bundled)) {

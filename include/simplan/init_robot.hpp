@@ -1,0 +1,63 @@
+#pragma once
+// First guesses of a robot overlay from a bare URDF (`simplan init-robot`): mirror pairs, feet,
+// servo gains and contact values. Each guess carries the reason it was made, so that the overlay
+// can say what it was based on; what cannot be decided is said, never filled with a silent default.
+// Model-level code: it reads a model loaded without an overlay and simulates nothing (the command
+// checks the written overlay by simulating it).
+#include <string>
+#include <vector>
+
+#include "simplan/model.hpp"
+
+namespace simplan::init {
+
+// Left/right joint pairs found from the names alone: a name whose tokens (split at '_', '-', '.'
+// and at lower-to-upper case changes) contain left/right, l/r or L/R, or start with L/R before a
+// capital or digit (LLEG_JOINT0, LF_HAA), paired with the joint whose name has the other side. One
+// token says the side: a side word if there is one, else the first such token (in l_hip_r the
+// second r is the roll axis). Both names must be joints of the model.
+struct MirrorPair {
+  std::string left, right;
+};
+std::vector<MirrorPair> mirrorPairsByName(const Model& model);
+// The same name with its side swapped, or "" when the name has no side.
+std::string otherSide(const std::string& name);
+
+// The two links that stand on the ground: with the robot in its zero posture, its lowest vertex on
+// flat ground, the links whose vertices lie within `tolerance` of the lowest one, one on each side of
+// the root's x-z plane (left: +y). `left`/`right` are frame indices, -1 when undecided, and `why`
+// says what was found either way.
+// `standing` lists every link found within the tolerance (a quadruped's four feet, a foot and the
+// adapter above it), which is what the gains below take for legs.
+struct Feet {
+  int left = -1, right = -1;
+  std::vector<int> standing;
+  std::string why;
+};
+Feet findFeet(const Model& model, double tolerance = 0.01);
+
+// Servo gains for position control under PD hold, for every moving joint:
+//   kp = max(factor * m g l, I (2 pi f_min)^2)
+// where m g l is the largest gravity torque per radian the joint meets standing: for a joint on a
+// chain from the root to a standing link (a leg), the weight of the robot above both legs' joints at that depth
+// (everything but the joint's subtree and, on a biped, its counterpart's on the other leg) times the distance to
+// that part's centre of mass; for any other joint, its subtree's weight times the distance to the
+// subtree's centre of mass. I is the joint's diagonal of the joint-space
+// inertia at the zero posture (with the armature), f_min the lowest natural frequency allowed.
+//   kd = 2 zeta sqrt(kp I): critically damped at zeta = 1.
+// `factor` (a safety margin over gravity) covers the leg joints acting in series: with 3 joints in a
+// leg and both legs carrying the weight, a factor of 1.5 only just holds the robot up.
+struct GainOptions {
+  double factor = 6;
+  double min_frequency = 5;  // [Hz]
+  double zeta = 1;
+};
+struct Gains {
+  double kp = 0, kd = 0;
+  double gravity_stiffness = 0;  // m g l [N m/rad]
+  double inertia = 0;            // I [kg m^2]
+  bool on_leg = false;           // on a chain from the root to a foot
+};
+std::vector<Gains> servoGains(const Model& model, const Feet& feet, const GainOptions& options = {});
+
+}  // namespace simplan::init

@@ -1,0 +1,152 @@
+// simplan init-robot: the guesses against what the bundled robots' hand-written overlays say, and the
+// written overlay of every robot in ../shared/robots loaded and held standing.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "simplan/dynamics.hpp"
+#include "simplan/init_robot.hpp"
+#include "simplan/robot_loader.hpp"
+#include "simplan/simulator.hpp"
+#include "test_util.hpp"
+
+namespace simplan {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string bundledUrdf(const std::string& name) { return bundledRobotsDir() + "/" + name + "/" + name + ".urdf"; }
+
+Model bare(const std::string& urdf, LoadOptions o = {}) {
+  o.bare = true;
+  return loadRobot(urdf, o);
+}
+
+TEST(InitRobot, OtherSideSwapsTheNamingConventionsOfPublicRobots) {
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"l_hip_y", "r_hip_y"},                // humanoid32, iCub, Atlas (l_leg_hpz)
+      {"leg_left_1_joint", "leg_right_1_joint"},  // TALOS
+      {"left_knee_joint", "right_knee_joint"},    // Unitree
+      {"LLEG_JOINT0", "RLEG_JOINT0"},        // JAXON
+      {"LF_HAA", "RF_HAA"},                  // ANYmal
+      {"LeftKnee", "RightKnee"},
+      {"arm-L-elbow", "arm-R-elbow"},
+      {"l_hip_r", "r_hip_r"},                // the last "r" is the roll axis
+      {"leg_r_left", "leg_r_right"},         // a side word wins over a letter
+  };
+  for (const auto& [a, b] : cases) {
+    EXPECT_EQ(init::otherSide(a), b) << a;
+    EXPECT_EQ(init::otherSide(b), a) << b;
+  }
+  for (const char* none : {"torso_pitch", "neck_y", "waist_yaw_joint", "head"})
+    EXPECT_EQ(init::otherSide(none), "") << none;
+}
+
+// The hand-written overlays of the bundled robots are the oracle: the pairs found from the bare
+// URDF's names are exactly theirs, and so are the feet found from the geometry.
+TEST(InitRobot, MirrorPairsAndFeetMatchTheBundledRobotsHandWrittenOverlays) {
+  for (const std::string& name : test::bundledRobots()) {
+    const Model hand = loadRobot(name);
+    const Model m = bare(bundledUrdf(name));
+    std::set<std::pair<std::string, std::string>> expected, found;
+    for (const Joint& jt : hand.joints)
+      if (jt.mirror >= 0 && hand.joints[jt.mirror].name != jt.name) {
+        const auto& other = hand.joints[jt.mirror].name;
+        expected.insert(std::minmax(jt.name, other));
+      }
+    for (const auto& p : init::mirrorPairsByName(m)) found.insert(std::minmax(p.left, p.right));
+    EXPECT_FALSE(expected.empty()) << name;
+    EXPECT_EQ(found, expected) << name;
+
+    const init::Feet feet = init::findFeet(m);
+    ASSERT_GE(feet.left, 0) << name << ": " << feet.why;
+    EXPECT_EQ(m.frames[feet.left].name, hand.frames[hand.left_foot].name) << name;
+    EXPECT_EQ(m.frames[feet.right].name, hand.frames[hand.right_foot].name) << name;
+  }
+}
+
+// The gains follow the load: the same robot with every mass doubled gets about double the gravity
+// stiffness and kp on its legs (the frequency floor aside), so the guess reads the model, not a table.
+TEST(InitRobot, GainsScaleWithTheWeightEachJointCarries) {
+  const Model m = bare(bundledUrdf("biped12"));
+  Model heavy = m;
+  for (Body& b : heavy.bodies) b.mass *= 2, b.inertia *= 2;
+  heavy.finalize();
+  const init::Feet feet = init::findFeet(m);
+  const auto g1 = init::servoGains(m, feet), g2 = init::servoGains(heavy, feet);
+  int legs = 0;
+  for (int j = 0; j < m.nj(); ++j) {
+    EXPECT_NEAR(g2[j].gravity_stiffness, 2 * g1[j].gravity_stiffness, 1e-9 * g1[j].gravity_stiffness) << m.joints[j].name;
+    if (!g1[j].on_leg) continue;
+    ++legs;
+    EXPECT_GT(g1[j].gravity_stiffness, 0) << m.joints[j].name;
+    EXPECT_NEAR(g2[j].kp, 2 * g1[j].kp, 1e-9 * g1[j].kp) << m.joints[j].name;
+  }
+  EXPECT_EQ(legs, 12);
+}
+
+struct Shared {
+  std::string name, urdf;
+  std::vector<std::string> packages;  // NAME=DIR under ../shared/robots
+  std::string skip;                   // why the robot cannot stand, when it cannot
+};
+
+// Every robot in ../shared/robots: `simplan init-robot` writes an overlay that loads and, on its
+// own check, holds `stand` for 5 s; this test then holds it again for 5 s from the written file.
+TEST(InitRobot, EverySharedRobotGetsAnOverlayThatLoadsAndStands) {
+  const std::string shared = test::sharedRobotsDir();
+  if (shared.empty()) GTEST_SKIP() << "../shared/robots is absent";
+  const std::vector<Shared> robots = {
+      {"talos_reduced", "talos/urdf/talos_reduced.urdf", {"talos_data=talos"}, ""},
+      {"talos_full", "talos/urdf/talos_full_v2.urdf", {"talos_data=talos"}, ""},
+      {"atlas_hull", "atlas/atlas/atlas_convex_hull.urdf", {"drake_models=atlas"}, ""},
+      {"atlas_minimal", "atlas/atlas/atlas_minimal_contact.urdf", {"drake_models=atlas"}, ""},
+      {"h1", "unitree_h1/robots/h1_description/urdf/h1.urdf", {"h1_description=unitree_h1/robots/h1_description"}, ""},
+      {"g1", "unitree_g1/robots/g1_description/g1_29dof_rev_1_0.urdf", {}, ""},
+      {"berkeley", "berkeley_humanoid_lite_biped/data/urdf/berkeley_humanoid_lite_biped.urdf", {}, ""},
+      {"icub", "icub/iCub/robots/iCubGazeboV2_7/model.urdf", {"iCub=icub/iCub"}, ""},
+      {"anymal", "anymal_b/urdf/anymal.urdf", {"anymal_b_simple_description=anymal_b"}, ""},
+      {"jaxon", "jaxon/urdf/jaxon_jvrc.urdf", {"jaxon_description=jaxon"},
+       "its collision meshes (.dae) are not in ../shared/robots, so it has no contact vertices"},
+  };
+  const fs::path dir = test::freshTempDir("InitRobot", "shared");
+  for (const Shared& r : robots) {
+    SCOPED_TRACE(r.name);
+    if (!r.skip.empty()) {
+      std::cout << "[ SKIPPED  ] " << r.name << ": " << r.skip << "\n";
+      continue;
+    }
+    const fs::path out = dir / (r.name + ".yaml");
+    std::string cmd = std::string(SIMPLAN_BINARY) + " init-robot " + shared + "/" + r.urdf + " --out " + out.string();
+    for (const auto& p : r.packages) cmd += " --package-path " + p.substr(0, p.find('=')) + "=" + shared + "/" + p.substr(p.find('=') + 1);
+    const test::CommandResult res = test::run(cmd);
+    ASSERT_EQ(res.exit_code, 0) << res.output;
+    ASSERT_TRUE(fs::exists(out)) << res.output;
+    EXPECT_NE(res.output.find("stands"), std::string::npos) << res.output;
+
+    const Model m = loadRobot(out.string());
+    ASSERT_TRUE(m.postures.count("stand"));
+    for (const Joint& jt : m.joints) EXPECT_GT(jt.kp, 0) << jt.name;
+    const VecX stand = m.postures.at("stand");
+    const VecX q0 = configurationOnGround(m, stand);
+    const Simulator sim(m, Environment::flatGround());
+    SimData d(sim);
+    reset(sim, d, q0, VecX::Zero(m.nv));
+    Data fk(m);
+    const double h0 = centerOfMass(m, fk, q0).z();
+    for (int k = 0; k < 5000; ++k) step(sim, d, stand);
+    ASSERT_TRUE(d.q.allFinite());
+    EXPECT_GT(centerOfMass(m, fk, d.q).z(), 0.9 * h0);
+    EXPECT_LT(d.v.norm(), 0.5) << "still moving after 5 s";
+  }
+}
+
+}  // namespace
+}  // namespace simplan
