@@ -1,8 +1,9 @@
 // simplan init-robot: the guesses against what the bundled robots' hand-written overlays say, and the
-// written overlay of every robot in ../shared/robots loaded and held standing.
+// written overlay of every robot in ../shared/robots loaded, held standing and toppled.
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -15,6 +16,7 @@
 #include "simplan/init_robot.hpp"
 #include "simplan/robot_loader.hpp"
 #include "simplan/simulator.hpp"
+#include "simulator/accuracy.hpp"
 #include "test_util.hpp"
 
 namespace simplan {
@@ -87,7 +89,9 @@ TEST(InitRobot, GainsScaleWithTheWeightEachJointCarries) {
     if (!g1[j].on_leg) continue;
     ++legs;
     EXPECT_GT(g1[j].gravity_stiffness, 0) << m.joints[j].name;
-    EXPECT_NEAR(g2[j].kp, 2 * g1[j].kp, 1e-9 * g1[j].kp) << m.joints[j].name;
+    // Doubled too, but for the armature's fixed share where the frequency floor decides.
+    const double floor_share = g1[j].armature * std::pow(2 * M_PI * init::GainOptions{}.min_frequency, 2);
+    EXPECT_NEAR(g2[j].kp, 2 * g1[j].kp, floor_share + 1e-9 * g1[j].kp) << m.joints[j].name;
   }
   EXPECT_EQ(legs, 12);
 }
@@ -99,7 +103,8 @@ struct Shared {
 };
 
 // Every robot in ../shared/robots: `simplan init-robot` writes an overlay that loads and, on its
-// own check, holds `stand` for 5 s; this test then holds it again for 5 s from the written file.
+// own check, holds `stand` for 5 s; this test then holds it again for 5 s from the written file, and
+// topples it (3 s, root pitched 0.3 rad) without the simulation blowing up.
 TEST(InitRobot, EverySharedRobotGetsAnOverlayThatLoadsAndStands) {
   const std::string shared = test::sharedRobotsDir();
   if (shared.empty()) GTEST_SKIP() << "../shared/robots is absent";
@@ -145,6 +150,8 @@ TEST(InitRobot, EverySharedRobotGetsAnOverlayThatLoadsAndStands) {
     ASSERT_TRUE(d.q.allFinite());
     EXPECT_GT(centerOfMass(m, fk, d.q).z(), 0.9 * h0);
     EXPECT_LT(d.v.norm(), 0.5) << "still moving after 5 s";
+    // Nor does it blow up when it falls onto whatever it meets first (dense mesh links included).
+    EXPECT_FALSE(accuracy::simulate(accuracy::toppleScenario(m, 3.0), 1e-3).diverged);
   }
 }
 

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 
@@ -119,6 +120,62 @@ TEST(Simulator, APatchDroppedOnTheGroundHitsTheSameHoweverFinelyItIsSampled) {
   EXPECT_GT(deepest[0], 0);
   EXPECT_NEAR(deepest[1], deepest[0], 0.02 * deepest[0]);
   EXPECT_NEAR(peak[1], peak[0], 0.02 * peak[0]);
+}
+
+// A dense mesh link, dropped and pressed onto the ground: G1's wrist link (1,767 hull vertices) and
+// the same link cut to 16 vertices (geometry.max_vertices). Under the patch law the two sink alike,
+// light or pressed by ten times the weight, and stay finite; under the vertex law, with the same
+// values per vertex, the dense link is a hundred times stiffer and sinks a hundred times less, or
+// its explicit springs blow up at 1 ms.
+TEST(Simulator, ADenseMeshLinkSinksUnderThePatchLawAsItsReducedHullDoes) {
+  const std::string shared = test::sharedRobotsDir();
+  if (shared.empty()) GTEST_SKIP() << "../shared/robots is absent";
+  const std::string mesh = shared + "/unitree_g1/robots/g1_description/meshes/left_wrist_yaw_link.STL";
+  if (!fs::exists(mesh)) GTEST_SKIP() << mesh << " is absent";
+  const std::string contact = "{kp: 1.0e5, kd: 2000, kp_h: 1.0e5, kd_h: 2000, mu: 0.8}";
+  auto sink = [&](const std::string& law, double mass, int max_vertices, bool& finite) {
+    const std::string in = "<inertia ixx=\"1e-3\" iyy=\"1e-3\" izz=\"1e-3\" ixy=\"0\" ixz=\"0\" iyz=\"0\"/>";
+    Model m = oneBody("wrist_" + law + std::to_string(max_vertices), "<mesh filename=\"" + mesh + "\"/>", mass, in,
+                      contact, 0.04, law);
+    if (max_vertices) {
+      LoadOptions o;
+      o.max_vertices = max_vertices;
+      m = loadRobot(fs::path(m.overlay_path).string(), o);
+    }
+    const Simulator sim(m, Environment::flatGround());
+    SimData d(sim);
+    VecX q = placed(m, Vec3::Zero());
+    q[2] = groundedRootHeight(m, q) + 0.02;
+    reset(sim, d, q, VecX::Zero(m.nv));
+    finite = true;
+    double low = 0;
+    for (int k = 0; k < 2000 && finite; ++k) {
+      step(sim, d, VecX());
+      finite = d.q.allFinite() && d.v.allFinite();
+      // The deepest point of the link below the ground at rest, from the vertices.
+      if (finite && k == 1999) {
+        Data fk(m);
+        forwardKinematics(m, fk, d.q);
+        for (int v = 0; v < m.nvertex(); ++v) low = std::min(low, (fk.oMb[0] * m.vertices[v]).z());
+      }
+    }
+    return -low;
+  };
+  for (const double mass : {1.0, 10.0}) {
+    SCOPED_TRACE(testing::Message() << "mass " << mass << " kg");
+    bool ok_full = false, ok_cut = false;
+    const double full = sink("patch", mass, 0, ok_full), cut = sink("patch", mass, 16, ok_cut);
+    ASSERT_TRUE(ok_full && ok_cut);
+    EXPECT_GT(full, 0.5 * mass * kG / 1.0e5) << "it rests on the ground";
+    EXPECT_NEAR(full, cut, 0.3 * cut);
+    bool ok_vertex = false;
+    const double vertex = sink("vertex", mass, 0, ok_vertex);
+    if (ok_vertex) {
+      EXPECT_LT(vertex, 0.1 * full);
+    }
+    std::printf("[ INFO     ] %.0f kg: patch law sinks %.3g mm (full hull) and %.3g mm (16 vertices); vertex law %s\n",
+                mass, 1e3 * full, 1e3 * cut, ok_vertex ? (std::to_string(1e3 * vertex) + " mm").c_str() : "diverged");
+  }
 }
 
 TEST(Simulator, AnUnknownContactLawIsAnErrorNamingTheKey) {

@@ -47,15 +47,23 @@ Feet findFeet(const Model& model, double tolerance = 0.01);
 //   kd = 2 zeta sqrt(kp I): critically damped at zeta = 1.
 // `factor` (a safety margin over gravity) covers the leg joints acting in series: with 3 joints in a
 // leg and both legs carrying the weight, a factor of 1.5 only just holds the robot up.
+// Armature: a joint whose URDF gives none (URDF has no field for it) gets `armature_per_30kg`
+// times the robot's mass over 30 kg, standing in for a servo's reflected rotor inertia (a 1e-5 kg m^2
+// rotor geared 30:1 is 0.009; bigger robots have bigger drives). It also keeps light links stable at
+// 1 ms: the contact stiffness is sized by the robot's weight, so a hand meeting it is a stiff spring
+// on a tiny inertia without it (ATLAS's wrist, 5e-4 kg m^2, blew up in a fall at 0.01 kg m^2 and
+// held at 0.05). Scaled with the mass, the ratio of the two stays the same on every robot.
 struct GainOptions {
   double factor = 6;
+  double armature_per_30kg = 0.01;  // [kg m^2]
   double min_frequency = 5;  // [Hz]
   double zeta = 1;
 };
 struct Gains {
   double kp = 0, kd = 0;
   double gravity_stiffness = 0;  // m g l [N m/rad]
-  double inertia = 0;            // I [kg m^2]
+  double inertia = 0;            // I [kg m^2], the armature included
+  double armature = 0;           // to add to the model's [kg m^2]
   bool on_leg = false;           // on a chain from the root to a foot
 };
 std::vector<Gains> servoGains(const Model& model, const Feet& feet, const GainOptions& options = {});

@@ -209,7 +209,8 @@ std::vector<Gains> servoGains(const Model& model, const Feet& feet, const GainOp
     const Vec3 c = m > 0 ? Vec3(first / m) : d.oMj[b].p;
     // A prismatic joint's "per radian" is per 1 cm of sag.
     G.gravity_stiffness = jt.type == JointType::Prismatic ? m * g / 0.01 : m * g * (c - d.oMj[b].p).norm();
-    G.inertia = M(jt.v_index, jt.v_index);
+    G.armature = jt.armature > 0 ? 0.0 : o.armature_per_30kg * mass[0] / 30;
+    G.inertia = M(jt.v_index, jt.v_index) + G.armature;
     const double w = 2 * std::numbers::pi * o.min_frequency;
     G.kp = std::max(o.factor * G.gravity_stiffness, G.inertia * w * w);
     G.kd = 2 * o.zeta * std::sqrt(G.kp * G.inertia);
