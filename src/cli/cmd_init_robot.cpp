@@ -190,6 +190,7 @@ int runInitRobot(const InitRobotArgs& args) {
   say(g.feet.left >= 0 ? "feet: " + m.frames[g.feet.left].name + ", " + m.frames[g.feet.right].name + " (" + g.feet.why + ")"
                        : "feet: undecided (" + g.feet.why + ")");
 
+  if (out.has_parent_path()) fs::create_directories(out.parent_path());
   const fs::path trial = out.string() + ".trial.yaml";
   for (int attempt = 0; attempt < 4; ++attempt) {
     init::GainOptions o;
