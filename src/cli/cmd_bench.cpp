@@ -18,12 +18,6 @@ namespace simplan::cli {
 
 namespace {
 
-double median(std::vector<double> x) {
-  std::sort(x.begin(), x.end());
-  const size_t n = x.size();
-  return n % 2 ? x[n / 2] : 0.5 * (x[n / 2 - 1] + x[n / 2]);
-}
-
 // Standing posture, root pitched forward by `tilt`, lowest vertex on the ground.
 VecX toppleStart(const Model& m, double tilt) {
   const auto it = m.postures.find("stand");

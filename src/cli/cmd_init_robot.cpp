@@ -18,6 +18,7 @@
 #include "simplan/error.hpp"
 #include "simplan/init_robot.hpp"
 #include "simplan/objective.hpp"
+#include "simplan/recording.hpp"
 #include "simplan/simulator.hpp"
 
 namespace simplan::cli {
@@ -158,16 +159,6 @@ std::string overlayText(const Model& m, const InitRobotArgs& args, const Guesses
   return y.str();
 }
 
-void writeAtomically(const fs::path& path, const std::string& text) {
-  const fs::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream o(tmp);
-    o << text;
-    if (!o) throw Error(path.string(), 0, "--out", "cannot write");
-  }
-  fs::rename(tmp, path);
-}
-
 }  // namespace
 
 int runInitRobot(const InitRobotArgs& args) {
@@ -197,7 +188,7 @@ int runInitRobot(const InitRobotArgs& args) {
     o.factor *= std::pow(2.0, attempt);
     g.gain_factor = o.factor;
     g.gains = init::servoGains(m, g.feet, o);
-    writeAtomically(trial, overlayText(m, args, g, out));
+    writeFileAtomically(trial.string(), overlayText(m, args, g, out));
     Model fitted;
     try {
       fitted = loadRobot(trial.string(), args.robot.options());
@@ -225,7 +216,7 @@ int runInitRobot(const InitRobotArgs& args) {
     say("gains at " + num(o.factor) + " m g l: " + (g.stand.stands ? "stands" : "does not stand") + "; " + g.stand.what);
     if (g.stand.stands) break;
   }
-  writeAtomically(trial, overlayText(m, args, g, out));
+  writeFileAtomically(trial.string(), overlayText(m, args, g, out));
   fs::rename(trial, out);
   say("wrote " + out.string() + (g.stand.stands || !m.floating_base ? "" : " (it does NOT stand: see its first lines)"));
   return g.stand.stands || !m.floating_base ? 0 : 1;

@@ -23,6 +23,9 @@ struct RobotArgs {
   LoadOptions options() const;
 };
 
+// The median of the benchmarks' repeats (NaN for none).
+double median(std::vector<double> x);
+
 // The three bundled knee-contact problems (problems/*.yaml), the benchmarks' default.
 std::vector<std::string> kneeProblems();
 

@@ -1,3 +1,6 @@
+#include <algorithm>
+#include <cmath>
+
 #include "cli/commands.hpp"
 
 namespace simplan::cli {
@@ -9,6 +12,13 @@ LoadOptions RobotArgs::options() const {
   o.ignore_missing_meshes = ignore_missing_meshes;
   o.max_vertices = max_vertices;
   return o;
+}
+
+double median(std::vector<double> x) {
+  if (x.empty()) return NAN;
+  std::sort(x.begin(), x.end());
+  const size_t n = x.size();
+  return n % 2 ? x[n / 2] : 0.5 * (x[n / 2 - 1] + x[n / 2]);
 }
 
 std::vector<std::string> kneeProblems() {
