@@ -4,6 +4,8 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <tuple>
+#include <yaml-cpp/yaml.h>
 #include <nlohmann/json.hpp>
 
 #include "simplan/dynamics.hpp"
@@ -77,6 +79,28 @@ TEST(Cli, NegativeCountIsOneShortLine) {
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("--threads: must not be negative, got -1"), std::string::npos) << r.output;
   EXPECT_LT(r.output.size(), 200u) << r.output;
+}
+
+// `settle --goal-for` writes the goal block that the bundled sit-down and stand-up derived by hand
+// (their comments show the arithmetic): the new posture's support under the old one's middle.
+TEST(Cli, SettleGoalForGivesTheBundledProblemsHandDerivedGoals) {
+  for (const auto& [problem, goal, start] : {std::tuple<std::string, std::string, std::string>{"sit_down", "kneel", "stand"},
+                                             {"stand_up", "stand", "kneel"}}) {
+    SCOPED_TRACE(problem);
+    const auto r = test::run(kBin + " settle humanoid32 --posture " + goal + " --goal-for " + start);
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const YAML::Node printed = YAML::Load(r.output);
+    const YAML::Node bundled = YAML::LoadFile(std::string(SIMPLAN_SOURCE_DIR) + "/problems/" + problem + ".yaml");
+    EXPECT_EQ(printed["goal"]["posture"].as<std::string>(), goal);
+    for (int k = 0; k < 3; ++k)
+      EXPECT_NEAR(printed["goal"]["root"]["position"][k].as<double>(),
+                  bundled["goal"]["root"]["position"][k].as<double>(), 0.002) << "position " << k << "\n" << r.output;
+    EXPECT_NEAR(printed["goal"]["root"]["rotation"][1].as<double>(),
+                bundled["goal"]["root"]["rotation"][1].as<double>(), 0.002) << r.output;
+  }
+  const auto bad = test::run(kBin + " settle humanoid32 --posture kneel --goal-for nope");
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("nope"), std::string::npos) << bad.output;
 }
 
 TEST(Cli, FdMatchesLibraryAba) {

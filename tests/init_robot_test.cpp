@@ -96,6 +96,33 @@ TEST(InitRobot, GainsScaleWithTheWeightEachJointCarries) {
   EXPECT_EQ(legs, 12);
 }
 
+// The command on a bundled robot's bare URDF (its hand-written overlay lies beside it and must not be
+// read): the overlay it writes loads, says at its top that the robot stands, and gives every joint
+// gains, every off-plane joint a partner, and the feet the hand-written overlay names.
+TEST(InitRobot, TheCommandWritesAnOverlayThatLoadsAndStandsForABareUrdf) {
+  const fs::path out = test::freshTempDir("InitRobot", "command") / "sub" / "biped12.yaml";
+  const auto r = test::run(std::string(SIMPLAN_BINARY) + " init-robot " + bundledUrdf("biped12") + " --out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::ifstream in(out);
+  std::string first, second, third;
+  std::getline(in, first), std::getline(in, second), std::getline(in, third);
+  EXPECT_EQ(third.rfind("# Checked: holding `stand` on flat ground", 0), 0u) << third;
+  const Model m = loadRobot(out.string());
+  const Model hand = loadRobot("biped12");
+  EXPECT_EQ(m.frames[m.left_foot].name, hand.frames[hand.left_foot].name);
+  for (const Joint& jt : m.joints) {
+    EXPECT_GT(jt.kp, 0) << jt.name;
+    EXPECT_GT(jt.kd, 0) << jt.name;
+    EXPECT_GT(jt.armature, 0) << jt.name;
+    EXPECT_GE(jt.mirror, 0) << jt.name;
+  }
+  EXPECT_EQ(m.contact_law, ContactLaw::Patch);
+  // Bad input: one line, exit code 2.
+  const auto bad = test::run(std::string(SIMPLAN_BINARY) + " init-robot " + bundledUrdf("biped12") + " --out x.txt");
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("--out"), std::string::npos) << bad.output;
+}
+
 struct Shared {
   std::string name, urdf;
   std::vector<std::string> packages;  // NAME=DIR under ../shared/robots

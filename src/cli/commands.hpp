@@ -118,6 +118,7 @@ struct SettleArgs {
   double pitch = 0.0;
   double yaw = 0.0;
   bool json = false;
+  std::string goal_for;  // a start posture: print the goal block of `posture` from it
 };
 int runSettle(const SettleArgs& args);
 

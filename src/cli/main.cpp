@@ -115,6 +115,10 @@ int main(int argc, char** argv) {
   settle_cmd->add_option("--pitch", settle.pitch, "initial root pitch [rad]");
   settle_cmd->add_option("--yaw", settle.yaw, "root yaw [rad]");
   settle_cmd->add_flag("--json", settle.json, "print one JSON object");
+  settle_cmd->add_option("--goal-for", settle.goal_for,
+                         "START posture: print the problem's goal block for --posture, its support under START's")
+      ->excludes("--json")
+      ->excludes("--pitch");
 
   simplan::cli::ExportArgs exp;
   auto* export_cmd = app.add_subcommand("export", "write a planning run as a MATLAB .mat file (MAT5)");
