@@ -94,6 +94,7 @@ add_library(simplan_core STATIC
   src/simulator/simulator.cpp
   src/simulator/recording.cpp
   src/simulator/accuracy.cpp
+  src/simulator/settle.cpp
   src/trajectory/trajectory.cpp
   src/config/problem.cpp
   src/config/environment.cpp

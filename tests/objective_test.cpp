@@ -17,6 +17,7 @@
 #include "simplan/objective.hpp"
 #include "simplan/planner.hpp"
 #include "simplan/problem.hpp"
+#include "simplan/settle.hpp"
 #include "simplan/search.hpp"
 #include "simplan/robot_loader.hpp"
 
@@ -446,6 +447,56 @@ TEST(Problem, BadFilesNameFileLineAndKey) {
                      "4: 'refine.trust_region_max': must be at most 1");
   expectProblemError("start: {posture: stand}\n" + ok_goal + "refine: {trust_regoin: 0.1}\n",
                      "4: 'refine.trust_regoin': unknown key");
+  expectProblemError("start: {posture: stand}\ngoal: {posture: kneel, root: {relative_to_start: {align: sideways}}}\n",
+                     "3: 'goal.root.relative_to_start.align': expected 'feet' or 'root'");
+  expectProblemError("start: {posture: stand}\ngoal: {posture: kneel, root: {relative_to_start: {}, position: [0, 0, 1]}}\n",
+                     "3: 'goal.root.position': unknown key");
+  expectProblemError("start: {posture: stand}\ngoal: {posture: kneel, root: {relative_to_start: {yaw: left}}}\n",
+                     "3: 'goal.root.relative_to_start.yaw'");
+}
+
+// The bundled humanoid32 problems' goals were derived by hand from `simplan settle` (the comments in
+// problems/*.yaml): a goal relative to the start must land on them without the arithmetic.
+TEST(Problem, AGoalRelativeToTheStartLandsOnTheHandDerivedGoals) {
+  struct Case {
+    const char* bundled;
+    const char* start;
+    const char* goal;
+    const char* relative;
+  };
+  for (const Case& c : {Case{"sit_down", "stand", "kneel", "{}"}, Case{"stand_up", "kneel", "stand", ""},
+                        Case{"rotate_on_knees", "kneel", "kneel", "{align: root, yaw: -0.5}"}}) {
+    SCOPED_TRACE(c.bundled);
+    const Problem bundled = readProblem(std::string(SIMPLAN_SOURCE_DIR) + "/problems/" + c.bundled + ".yaml", humanoid());
+    const Problem rel = readProblem(problemFile("rel.yaml", std::string("start: {posture: ") + c.start +
+                                                              "}\ngoal:\n  posture: " + c.goal +
+                                                              "\n  root:\n    relative_to_start: " + c.relative + "\n"),
+                                    humanoid());
+    // The bundled goals are written to the millimetre.
+    EXPECT_LT((rel.goal_root.p - bundled.goal_root.p).norm(), 0.002) << rel.goal_root.p.transpose();
+    EXPECT_LT(rotationVector(rel.goal_root.R.transpose() * bundled.goal_root.R).norm(), 0.002);
+  }
+  // Moved and turned in the start's heading frame: the kneeling robot's heading is x.
+  const auto kneelGoal = [](const std::string& rel) {
+    return readProblem(problemFile("rel.yaml", "start: {posture: kneel}\ngoal: {posture: kneel, root: {relative_to_start: " + rel + "}}\n"),
+                       humanoid()).goal_root;
+  };
+  const Pose base = kneelGoal("{align: root}"), moved = kneelGoal("{align: root, forward: 0.2, left: -0.1, yaw: 1.0}");
+  EXPECT_NEAR(moved.p.x() - base.p.x(), 0.2, 0.002);
+  EXPECT_NEAR(moved.p.y() - base.p.y(), -0.1, 0.002);
+  EXPECT_NEAR(moved.p.z(), base.p.z(), 1e-12);
+  EXPECT_NEAR(rotationVector(base.R.transpose() * moved.R).z(), 1.0, 0.01);
+  // Turned with the feet aligned, the root swings about the middle of the feet, which stays put:
+  // kneeling, the toes rest 0.3 m behind the root.
+  const Pose feet = kneelGoal("{}"), turned = kneelGoal("{yaw: 1.0}");
+  const RestingPose kneel = settlePosture(humanoid(), Environment::flatGround(), SimOptions{}, humanoid().postures.at("kneel"), 0, 0, 2.0);
+  const double m = kneel.supportMiddle();
+  ASSERT_LT(m, -0.2);
+  const auto supportOf = [m](const Pose& root) {
+    return Vec3(root.p + m * Vec3(root.R(0, 0), root.R(1, 0), 0).normalized());
+  };
+  EXPECT_LT((supportOf(turned) - supportOf(feet)).head<2>().norm(), 1e-9);
+  EXPECT_NEAR((turned.p - feet.p).head<2>().norm(), 2 * -m * std::sin(0.5), 0.01);
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include "config/yaml_reader.hpp"
 #include "simplan/error.hpp"
 #include "simplan/objective.hpp"
+#include "simplan/settle.hpp"
 #include "simplan/simulator.hpp"
 
 namespace simplan::cli {
@@ -30,97 +31,41 @@ VecX postureOf(const Model& m, const std::string& what) {
   return q;
 }
 
-// A posture at rest on flat ground: the root's pose, and where each foot touches as a span along
-// the root's heading measured from the root.
-struct Rest {
-  Pose root;
-  double speed = 0;
-  int touching = 0;
-  struct Foot {
-    std::string name;
-    Vec3 at = Vec3::Zero();
-    double lo = INFINITY, hi = -INFINITY;  // +-inf: not touching
-    bool touches() const { return std::isfinite(lo); }
-  };
-  std::vector<Foot> feet;
-};
-
-Rest settleAt(const Model& model, const VecX& joints, double pitch, double yaw, double seconds) {
-  VecX q = configurationOnGround(model, joints, pitch, 0);
-  const Eigen::Quaterniond turn(Eigen::AngleAxisd(yaw, Vec3::UnitZ()));
-  const Eigen::Quaterniond rot = turn * Eigen::Quaterniond(q[6], q[3], q[4], q[5]);
-  q.segment<4>(3) << rot.x(), rot.y(), rot.z(), rot.w();
-
-  const Simulator sim(model, Environment::flatGround());
-  SimData d(sim);
-  reset(sim, d, q, VecX::Zero(model.nv));
-  const long n = std::lround(seconds / sim.options().dt);
-  for (long k = 0; k < n; ++k) step(sim, d, joints);
-  Rest r;
-  r.root = rootPose(d.q);
-  r.speed = d.v.head<3>().norm();
-  r.touching = d.sensors.touching;
-  Data fk(model);
-  forwardKinematics(model, fk, d.q);
-  // Goals are written from the spans (problems/*.yaml: the line a kneeling robot's feet rest on
-  // ends up under the middle of its standing soles, and the reverse).
-  const Vec3 heading = Vec3(r.root.R(0, 0), r.root.R(1, 0), 0).normalized();
-  for (int f : {model.left_foot, model.right_foot}) {
-    if (f < 0) continue;
-    Rest::Foot foot;
-    foot.name = model.frames[f].name;
-    const int b = model.frames[f].body;
-    foot.at = fk.oMb[b] * model.frames[f].placement.p;
-    for (int i = model.bodies[b].vertex_begin; i < model.bodies[b].vertex_end; ++i) {
-      const Vec3 w = fk.oMb[b] * model.vertices[i];
-      if (w.z() >= 0) continue;  // flat ground at z = 0
-      const double a = heading.dot(w - r.root.p);
-      foot.lo = std::min(foot.lo, a), foot.hi = std::max(foot.hi, a);
-    }
-    r.feet.push_back(foot);
-  }
-  return r;
-}
-
-// The middle of where the feet touch, ahead of the root along its heading; NaN when none touches.
-double supportMiddle(const Rest& r) {
-  double lo = INFINITY, hi = -INFINITY;
-  for (const auto& f : r.feet)
-    if (f.touches()) lo = std::min(lo, f.lo), hi = std::max(hi, f.hi);
-  return std::isfinite(lo) ? 0.5 * (lo + hi) : NAN;
-}
-
 }  // namespace
 
 int runSettle(const SettleArgs& args) {
   const Model model = loadRobot(args.robot.robot, args.robot.options());
   if (!model.floating_base) throw Error("", 0, "robot", "settle needs a floating-base robot");
   if (!(args.seconds > 0)) throw Error("", 0, "--seconds", "must be positive");
-  const Rest rest = settleAt(model, postureOf(model, args.posture), args.pitch, args.yaw, args.seconds);
+  const auto settle = [&](const std::string& posture, double pitch) {
+    return settlePosture(model, Environment::flatGround(), SimOptions{}, postureOf(model, posture), pitch, args.yaw,
+                         args.seconds);
+  };
+  const RestingPose rest = settle(args.posture, args.pitch);
   const Vec3 r = rotationVector(rest.root.R);
 
   if (!args.goal_for.empty()) {
     // The goal block: the new posture's support under the middle of the start posture's, along the
     // start's heading, as the bundled problems were derived by hand.
     if (model.left_foot < 0) throw Error("", 0, "--goal-for", "needs the overlay's feet (feet: {left, right})");
-    const Rest start = settleAt(model, postureOf(model, args.goal_for), 0, args.yaw, args.seconds);
-    const double from = supportMiddle(start), to = supportMiddle(rest);
+    const RestingPose start = settle(args.goal_for, 0);
+    const double from = start.supportMiddle(), to = rest.supportMiddle();
     if (!std::isfinite(from)) throw Error("", 0, "--goal-for", "in posture '" + args.goal_for + "' no foot touches the ground");
     if (!std::isfinite(to)) throw Error("", 0, "--posture", "in posture '" + args.posture + "' no foot touches the ground");
-    const Vec3 heading = Vec3(start.root.R(0, 0), start.root.R(1, 0), 0).normalized();
-    const Vec3 goal = start.root.p + (from - to) * heading;
-    const Vec3 rs = rotationVector(start.root.R);
+    const Pose goal = goalUnderStart(start, rest, GoalOffset{});
+    const Vec3 rg = rotationVector(goal.R);
     std::printf("goal:\n  posture: %s\n", args.posture.c_str());
     std::printf("  # `simplan settle --posture %s --goal-for %s`: from '%s' the root rests at [%.3f, %.3f, %.3f], the feet\n"
                 "  # touching around %.3f m ahead of it; in '%s' they touch around %.3f m ahead of the root, which rests\n"
-                "  # at %.3f m. The new support goes under the old one's middle: the root ends %.3f m along the heading.\n",
+                "  # at %.3f m. The new support goes under the old one's middle: the root ends %.3f m along the heading.\n"
+                "  # The same without numbers: root: {relative_to_start: {}}\n",
                 args.posture.c_str(), args.goal_for.c_str(), args.goal_for.c_str(), start.root.p.x(), start.root.p.y(),
                 start.root.p.z(), from, args.posture.c_str(), to, rest.root.p.z(), from - to);
     if (rest.speed > 0.01 || start.speed > 0.01)
       std::printf("  # NOT at rest after %.2f s (root speed %.2g m/s in '%s', %.2g m/s in '%s'): a goal it cannot hold\n",
                   args.seconds, start.speed, args.goal_for.c_str(), rest.speed, args.posture.c_str());
-    std::printf("  root: {position: [%.3f, %.3f, %.3f], rotation: [%.3f, %.3f, %.3f]}\n", goal.x(), goal.y(),
-                rest.root.p.z(), r.x(), r.y(), rs.z());
+    std::printf("  root: {position: [%.3f, %.3f, %.3f], rotation: [%.3f, %.3f, %.3f]}\n", goal.p.x(), goal.p.y(),
+                goal.p.z(), rg.x(), rg.y(), rg.z());
     return 0;
   }
 

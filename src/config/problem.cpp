@@ -3,10 +3,12 @@
 #include <fnmatch.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "config/environment.hpp"
 #include "config/robustness.hpp"
 #include "config/yaml_reader.hpp"
+#include "simplan/settle.hpp"
 
 namespace simplan {
 
@@ -15,6 +17,9 @@ namespace {
 using config::YamlReader;
 using config::readEnvironment;
 using config::toVec3;
+
+// How long relative_to_start holds each posture before reading where it rests, as `simplan settle`.
+constexpr double kRestSeconds = 2.0;
 
 double positive(const YamlReader& r, const YAML::Node& n, const std::string& key) {
   const double v = r.toDouble(n, key);
@@ -57,6 +62,47 @@ VecX readPosture(const YamlReader& r, const YAML::Node& n, const std::string& ke
     q[j] = r.toDouble(kv.second, key + "." + joint);
   }
   return q;
+}
+
+// goal.root.relative_to_start: both postures settled where the problem's start settles, the goal's
+// feet under the middle of the start's (align: feet, as `simplan settle --goal-for` prints) or its
+// root over the start's (align: root), then moved and turned in the start's heading frame.
+Pose goalRelativeToStart(const YamlReader& r, const YAML::Node& rel, const Model& m, const Problem& p) {
+  const std::string key = "goal.root.relative_to_start";
+  GoalOffset off;
+  if (!rel.IsNull()) {  // `relative_to_start:` alone is `{}`
+    r.requireMap(rel, key);
+    r.checkKeys(rel, key, {"forward", "left", "yaw", "align"});
+    if (rel["forward"]) off.forward = r.toDouble(rel["forward"], key + ".forward");
+    if (rel["left"]) off.left = r.toDouble(rel["left"], key + ".left");
+    if (rel["yaw"]) off.yaw = r.toDouble(rel["yaw"], key + ".yaw");
+    if (rel["align"]) {
+      const std::string a = r.toString(rel["align"], key + ".align");
+      if (a == "feet") off.under_support = true;
+      else if (a == "root") off.under_support = false;
+      else r.fail(rel["align"], key + ".align", "expected 'feet' or 'root'");
+    }
+  }
+  if (!m.floating_base) r.fail(rel, key, "needs a floating-base robot");
+  if (off.under_support && m.left_foot < 0 && m.right_foot < 0)
+    r.fail(rel, key, "align: feet needs the overlay's feet (feet: {left, right}); or align: root");
+  SimOptions sim = p.sim;
+  sim.self_collision_every = 0;  // the counts do not move the robot
+  const RestingPose start = settlePosture(m, p.environment, sim, p.start_joints, p.start_pitch, 0, kRestSeconds);
+  const RestingPose goal = settlePosture(m, p.environment, sim, p.goal_joints, 0, 0, kRestSeconds);
+  const auto atRest = [&](const RestingPose& rp, const char* which) {
+    if (rp.speed > 0.01) {
+      char why[160];
+      std::snprintf(why, sizeof why, "the %s posture is not at rest after %.0f s on the problem's ground (root speed %.2g m/s)",
+                    which, kRestSeconds, rp.speed);
+      r.fail(rel, key, why);
+    }
+    if (off.under_support && !std::isfinite(rp.supportMiddle()))
+      r.fail(rel, key, std::string("in the ") + which + " posture no foot touches the ground: use align: root");
+  };
+  atRest(start, "start");
+  atRest(goal, "goal");
+  return goalUnderStart(start, goal, off);
 }
 
 }  // namespace
@@ -112,10 +158,16 @@ Problem readProblem(const std::string& path, const Model& m) {
     if (!g["posture"]) r.fail(g, "goal.posture", "missing");
     p.goal_joints = readPosture(r, g["posture"], "goal.posture", m);
     if (!g["root"]) r.fail(g, "goal.root", "missing: where the root must end up (simplan settle prints it)");
-    r.checkKeys(g["root"], "goal.root", {"position", "rotation"});
-    if (!g["root"]["position"]) r.fail(g["root"], "goal.root.position", "missing");
-    p.goal_root.p = toVec3(r, g["root"]["position"], "goal.root.position");
-    if (g["root"]["rotation"]) p.goal_root.R = rotationFromVector(toVec3(r, g["root"]["rotation"], "goal.root.rotation"));
+    r.requireMap(g["root"], "goal.root");
+    if (const auto rel = g["root"]["relative_to_start"]) {
+      r.checkKeys(g["root"], "goal.root", {"relative_to_start"});
+      p.goal_root = goalRelativeToStart(r, rel, m, p);
+    } else {
+      r.checkKeys(g["root"], "goal.root", {"position", "rotation", "relative_to_start"});
+      if (!g["root"]["position"]) r.fail(g["root"], "goal.root.position", "missing (or relative_to_start)");
+      p.goal_root.p = toVec3(r, g["root"]["position"], "goal.root.position");
+      if (g["root"]["rotation"]) p.goal_root.R = rotationFromVector(toVec3(r, g["root"]["rotation"], "goal.root.rotation"));
+    }
   }
 
   if (const auto s = root["search_space"]) {
