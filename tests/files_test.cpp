@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
+#include <map>
 #include <fstream>
 #include <sstream>
 
@@ -18,6 +20,7 @@
 #include "simplan/robustness.hpp"
 #include "simplan/run_folder.hpp"
 #include "simplan/search.hpp"
+#include "simplan/settle.hpp"
 #include "test_util.hpp"
 
 namespace simplan {
@@ -180,6 +183,35 @@ TEST(BundledFiles, ProblemsWithWindowsLineEndsReadIdentically) {
     auto da = oa.makeRolloutData(), db = ob.makeRolloutData();
     const double fa = oa.evaluate(oa.straightGene(2.0), *da).objective, fb = ob.evaluate(ob.straightGene(2.0), *db).objective;
     EXPECT_EQ(fb, fa);
+  }
+}
+
+// The public robot's bundled problems (problems/unitree_g1/): its overlay's postures come to rest
+// upright, kneeling also when placed pitched by 0.1 rad either way (the overlay says so), standing
+// when placed within the robustness section's start.pitch range (0.02 rad), and each problem's
+// goal, relative to its start, rests at the goal posture's own height.
+TEST(BundledFiles, TheUnitreeG1PosturesRestAndItsProblemsRead) {
+  const fs::path urdf = kSource / "../shared/robots/unitree_g1/robots/g1_description/g1_29dof_rev_1_0.urdf";
+  if (!fs::exists(urdf)) GTEST_SKIP() << "../shared/robots/unitree_g1 is absent";
+  const Model m = loadRobot((kSource / "problems/robots/unitree_g1/unitree_g1.yaml").string());
+  std::map<std::string, double> height;
+  for (const char* name : {"stand", "kneel"})
+    for (double pitch : {-1.0, 0.0, 1.0}) {
+      const bool stand = name == std::string("stand");
+      pitch *= stand ? 0.02 : 0.1;
+      SCOPED_TRACE(std::string(name) + " placed at pitch " + std::to_string(pitch));
+      const RestingPose r = settlePosture(m, Environment::flatGround(), SimOptions{}, m.postures.at(name), pitch, 0, stand ? 8.0 : 3.0);
+      EXPECT_LT(r.speed, 0.01);  // standing on its soles' corners, G1 sways for seconds before it rests
+      EXPECT_LT(std::abs(rotationVector(r.root.R).y()), 0.1);
+      EXPECT_TRUE(std::isfinite(r.supportMiddle())) << "the feet touch";
+      if (pitch == 0) height[name] = r.root.p.z();
+    }
+  EXPECT_GT(height["stand"] - height["kneel"], 0.2);
+  for (const auto& [problem, goal] : {std::pair<const char*, const char*>{"sit_down", "kneel"}, {"stand_up", "stand"}}) {
+    SCOPED_TRACE(problem);
+    const Problem p = readProblem((kSource / "problems/unitree_g1" / (std::string(problem) + ".yaml")).string(), m);
+    EXPECT_NEAR(p.goal_root.p.z(), height[goal], 0.005);
+    EXPECT_GT(std::abs(p.goal_root.p.x()), 0.2) << "the new support under the old one's middle";
   }
 }
 
