@@ -224,6 +224,58 @@ TEST(RobotLoader, MeshVerticesAreHullVerticesOfTheScaledMesh) {
 // geometry.max_vertices on a mesh robot: every link keeps min(budget, its own count), a per-link
 // budget wins over the robot's, the kept vertices are the link's own (a subset of the full load's),
 // and nothing else about the model changes.
+// geometry.add samples a primitive into a link's contact vertices as the URDF's own collision
+// elements are: a sphere added to humanoid32's shank where its knee pad sits (a URDF link on a
+// fixed joint, merged into the same body) gives exactly the knee pad's vertices.
+TEST(RobotLoader, AnAddedShapeGivesTheVerticesOfTheSameShapeInTheUrdf) {
+  const std::string urdf = std::string(SIMPLAN_SOURCE_DIR) + "/problems/robots/humanoid32/humanoid32.urdf";
+  const std::string dir = test::freshTempDir("RobotLoader", "geometry_add");
+  const std::string ov = dir + "/h.yaml", base = dir + "/base.yaml";
+  // One spacing everywhere (humanoid32's own overlay samples the pads finer than the shanks).
+  std::ofstream(base) << "urdf: " << urdf << "\ngeometry:\n  spacing: 0.03\n";
+  // The knee pad: <sphere radius="0.055"/> at xyz="0.045 0 -0.06" of l_shank.
+  std::ofstream(ov) << "urdf: " << urdf << "\ngeometry:\n  spacing: 0.03\n  add:\n    - {link: l_shank, sphere: 0.055, position: [0.045, 0, -0.06]}\n";
+  const Model bare = loadRobot(base), added = loadRobot(ov);
+  const auto verticesOf = [](const Model& m, const std::string& frame) {
+    std::vector<Vec3> out;
+    for (int v = 0; v < m.nvertex(); ++v)
+      if (m.frames[m.vertex_frame[v]].name == frame) out.push_back(m.vertices[v]);
+    return out;
+  };
+  const std::vector<Vec3> pad = verticesOf(bare, "l_knee_pad"), before = verticesOf(bare, "l_shank"),
+                          after = verticesOf(added, "l_shank");
+  ASSERT_GT(pad.size(), 10u);
+  ASSERT_EQ(after.size(), before.size() + pad.size());
+  EXPECT_EQ(added.nvertex(), bare.nvertex() + static_cast<int>(pad.size()));
+  // The loader orders a body's vertices by cluster, so compare as sets.
+  const auto in = [](const std::vector<Vec3>& set, const Vec3& p) {
+    return std::any_of(set.begin(), set.end(), [&](const Vec3& a) { return (a - p).norm() < 1e-12; });
+  };
+  for (const Vec3& p : pad) EXPECT_TRUE(in(after, p)) << p.transpose();
+  for (const Vec3& p : before) EXPECT_TRUE(in(after, p)) << p.transpose();
+  // A rotation turns a box about its own centre; a cylinder's axis is z, as in URDF.
+  std::ofstream(ov) << "urdf: " << urdf << "\ngeometry:\n  spacing: 0.03\n  add:\n    - {link: l_shank, cylinder: [0.05, 0.3], rotation: [1.5707963267948966, 0, 0]}\n";
+  const std::vector<Vec3> cyl = verticesOf(loadRobot(ov), "l_shank");
+  ASSERT_GT(cyl.size(), before.size());
+  Vec3 extent = Vec3::Zero();
+  for (const Vec3& p : cyl)
+    if (!in(before, p)) extent = extent.cwiseMax(p.cwiseAbs());
+  EXPECT_NEAR(extent.y(), 0.15, 1e-9);  // the 0.3 m axis along the shank's y
+  EXPECT_NEAR(extent.z(), 0.05, 0.002);  // the radius across, up to the ring sampling
+  EXPECT_LE(extent.x(), 0.05 + 1e-12);
+  // Bad shapes name the line and the key.
+  for (const auto& [body, where] : std::vector<std::pair<std::string, std::string>>{
+           {"    - {link: l_shin, sphere: 0.05}", ":4: 'geometry.add': no link named 'l_shin'"},
+           {"    - {link: l_shank, sphere: 0.05, box: [1, 1, 1]}", ":4: 'geometry.add[0]': give exactly one of"},
+           {"    - {link: l_shank, cylinder: [0.05]}", ":4: 'geometry.add[0].cylinder': expected 2 numbers"},
+           {"    - {link: l_shank, sphere: -1}", ":4: 'geometry.add[0].sphere': must be positive"},
+           {"    - {sphere: 0.05}", ":4: 'geometry.add[0].link': missing"}}) {
+    std::ofstream(ov) << "urdf: " << urdf << "\ngeometry:\n  add:\n" << body << "\n";  // line 4: the shape
+    const std::string e = test::errorOf([&] { loadRobot(ov); });
+    EXPECT_NE(e.find(ov + where), std::string::npos) << e;
+  }
+}
+
 TEST(RobotLoader, MaxVerticesKeepsASubsetOfEachLinkWithinItsBudget) {
   const std::string shared = test::sharedRobotsDir();
   if (shared.empty()) GTEST_SKIP() << "../shared/robots is absent";

@@ -2,6 +2,7 @@
 
 #include <fnmatch.h>
 
+#include "config/environment.hpp"
 #include "config/yaml_reader.hpp"
 
 namespace simplan {
@@ -64,7 +65,7 @@ Overlay readOverlay(const std::string& path) {
   }
 
   if (const auto g = root["geometry"]) {
-    r.checkKeys(g, "geometry", {"spacing", "link_spacing", "max_vertices", "link_max_vertices"});
+    r.checkKeys(g, "geometry", {"spacing", "link_spacing", "max_vertices", "link_max_vertices", "add"});
     if (g["spacing"]) {
       o.spacing = r.toDouble(g["spacing"], "geometry.spacing");
       if (*o.spacing <= 0) r.fail(g["spacing"], "geometry.spacing", "must be positive");
@@ -82,6 +83,45 @@ Overlay readOverlay(const std::string& path) {
     if (g["max_vertices"]) {
       o.max_vertices = r.toInt(g["max_vertices"], "geometry.max_vertices");
       if (*o.max_vertices < 1) r.fail(g["max_vertices"], "geometry.max_vertices", "must be at least 1");
+    }
+    if (const auto add = g["add"]) {
+      if (!add.IsSequence()) r.fail(add, "geometry.add", "expected a list of {link, sphere | box | cylinder, position, rotation}");
+      for (size_t i = 0; i < add.size(); ++i) {
+        const YAML::Node& a = add[i];
+        const std::string key = "geometry.add[" + std::to_string(i) + "]";
+        r.requireMap(a, key);
+        r.checkKeys(a, key, {"link", "sphere", "box", "cylinder", "position", "rotation"});
+        OverlayShape sh;
+        sh.line = YamlReader::line(a);
+        if (!a["link"]) r.fail(a, key + ".link", "missing: the link that carries the shape");
+        sh.link = r.toString(a["link"], key + ".link");
+        const int kinds = (a["sphere"] ? 1 : 0) + (a["box"] ? 1 : 0) + (a["cylinder"] ? 1 : 0);
+        if (kinds != 1) r.fail(a, key, "give exactly one of sphere: RADIUS, box: [X, Y, Z], cylinder: [RADIUS, LENGTH]");
+        const auto positive = [&](const YAML::Node& n, const std::string& k) {
+          const double v = r.toDouble(n, k);
+          if (!(v > 0)) r.fail(n, k, "must be positive");
+          return v;
+        };
+        const auto list = [&](const YAML::Node& n, const std::string& k, size_t count) {
+          if (!n.IsSequence() || n.size() != count) r.fail(n, k, "expected " + std::to_string(count) + " numbers");
+          Vec3 v = Vec3::Zero();
+          for (size_t c = 0; c < count; ++c) v[static_cast<int>(c)] = positive(n[c], k);
+          return v;
+        };
+        if (a["sphere"]) {
+          sh.kind = OverlayShape::Kind::Sphere;
+          sh.size.x() = positive(a["sphere"], key + ".sphere");
+        } else if (a["box"]) {
+          sh.kind = OverlayShape::Kind::Box;
+          sh.size = list(a["box"], key + ".box", 3);
+        } else {
+          sh.kind = OverlayShape::Kind::Cylinder;
+          sh.size = list(a["cylinder"], key + ".cylinder", 2);
+        }
+        if (a["position"]) sh.origin.p = config::toVec3(r, a["position"], key + ".position");
+        if (a["rotation"]) sh.origin.R = rotationFromVector(config::toVec3(r, a["rotation"], key + ".rotation"));
+        o.added_shapes.push_back(sh);
+      }
     }
     if (const auto lm = g["link_max_vertices"]) {
       r.requireMap(lm, "geometry.link_max_vertices");

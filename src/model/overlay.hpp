@@ -55,6 +55,17 @@ struct OverlayInertial {
   Vec3 com_offset = Vec3::Zero();  // body frame [m]
 };
 
+// A collision primitive the URDF lacks (geometry.add): sampled into contact vertices like the URDF's
+// own, for example a knee the URDF's simplified collision model leaves bare.
+struct OverlayShape {
+  enum class Kind { Sphere, Box, Cylinder };
+  std::string link;
+  Kind kind = Kind::Sphere;
+  Vec3 size = Vec3::Zero();  // sphere: (radius, -, -); box: edges; cylinder: (radius, length, -), axis z
+  Pose origin;               // in the link's frame
+  int line = 0;
+};
+
 struct Overlay {
   std::string path;
   std::string urdf;  // resolved against the overlay's folder
@@ -64,6 +75,7 @@ struct Overlay {
   std::vector<OverlayPattern> link_spacing;
   std::optional<int> max_vertices;
   std::vector<OverlayPattern> link_max_vertices;  // value: a whole number >= 1
+  std::vector<OverlayShape> added_shapes;
   std::vector<OverlayJointRule> joint_rules;
   std::vector<OverlayMirrorPair> mirror;
   std::string left_foot, right_foot;

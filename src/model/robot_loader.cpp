@@ -371,6 +371,23 @@ void Loader::addLink(const urdf::Link& link, int body, const Pose& placement, In
     }
     for (const Vec3& v : local) link_verts.push_back(cp * v);
   }
+  if (overlay_)
+    for (const OverlayShape& sh : overlay_->added_shapes) {
+      if (sh.link != link.name) continue;
+      const double h = spacingFor(link.name);
+      std::vector<Vec3> local;
+      try {
+        switch (sh.kind) {
+          case OverlayShape::Kind::Sphere: local = geometry::sampleSphere(sh.size.x(), h); break;
+          case OverlayShape::Kind::Box: local = geometry::sampleBox(sh.size, h); break;
+          case OverlayShape::Kind::Cylinder: local = geometry::sampleCylinder(sh.size.x(), sh.size.y(), h); break;
+        }
+      } catch (const Error& e) {
+        throw Error(overlay_->path, sh.line, "geometry.add", e.what());
+      }
+      const Pose cp = placement * sh.origin;
+      for (const Vec3& v : local) link_verts.push_back(cp * v);
+    }
   m_.frames[frame].geometry_vertices = static_cast<int>(link_verts.size());
   if (const auto budget = maxVerticesFor(link.name); budget && *budget < static_cast<int>(link_verts.size())) {
     const geometry::PointSubset subset = geometry::farthestPointSubset(link_verts, *budget);
@@ -598,6 +615,12 @@ void Loader::applyOverlay() {
     bool hit = false;
     for (const Frame& f : m_.frames) hit = hit || globMatch(r.pattern, f.name);
     if (!hit) throw Error(of, r.line, "geometry.link_spacing." + r.pattern, "matches no link of " + m_.name);
+  }
+
+  for (const OverlayShape& sh : o.added_shapes) {
+    bool hit = false;
+    for (const Frame& f : m_.frames) hit = hit || f.name == sh.link;
+    if (!hit) throw Error(of, sh.line, "geometry.add", "no link named '" + sh.link + "' in " + m_.name);
   }
 
   for (const auto& r : o.link_max_vertices) {
