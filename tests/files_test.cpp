@@ -215,6 +215,41 @@ TEST(BundledFiles, TheUnitreeG1PosturesRestAndItsProblemsRead) {
   }
 }
 
+// H1's overlay adds a sphere at each knee (geometry.add), which its URDF leaves bare; on them its
+// `kneel` comes to rest upright from placements pitched by 0.1 rad either way. Without them the
+// same posture falls on its face.
+TEST(BundledFiles, TheUnitreeH1KneelsOnTheKneesItsOverlayAdds) {
+  const fs::path urdf = kSource / "../shared/robots/unitree_h1/robots/h1_description/urdf/h1.urdf";
+  if (!fs::exists(urdf)) GTEST_SKIP() << "../shared/robots/unitree_h1 is absent";
+  const fs::path overlay = kSource / "problems/robots/unitree_h1/unitree_h1.yaml";
+  const Model m = loadRobot(overlay.string());
+  for (double pitch : {-0.1, 0.0, 0.1}) {
+    SCOPED_TRACE(pitch);
+    const RestingPose r = settlePosture(m, Environment::flatGround(), SimOptions{}, m.postures.at("kneel"), pitch, 0, 3.0);
+    EXPECT_LT(r.speed, 0.01);
+    EXPECT_LT(std::abs(rotationVector(r.root.R).y()), 0.1);
+    EXPECT_GT(r.root.p.z(), 0.5);
+  }
+  // The same overlay without its `geometry:` block.
+  std::stringstream kept;
+  std::ifstream in(overlay);
+  bool skipping = false;
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("geometry:", 0) == 0) skipping = true;
+    else if (skipping && !line.empty() && line[0] != ' ') skipping = false;
+    if (!skipping) kept << line << "\n";
+  }
+  const fs::path bare = test::freshTempDir("Files", "h1_bare") / "h1.yaml";
+  std::string text = kept.str();
+  const std::string from = "urdf: ../../../../shared", to = "urdf: " + (kSource / "../shared").string();
+  text.replace(text.find(from), from.size(), to);
+  writeText(bare, text);
+  const Model without = loadRobot(bare.string());
+  EXPECT_LT(without.nvertex(), m.nvertex());
+  const RestingPose fell = settlePosture(without, Environment::flatGround(), SimOptions{}, without.postures.at("kneel"), 0.05, 0, 3.0);
+  EXPECT_GT(std::abs(rotationVector(fell.root.R).y()), 1.0) << "without the knees it falls";
+}
+
 TEST(BundledFiles, IdentificationFilesAndLogsWithWindowsLineEndsReadIdentically) {
   const fs::path id = kSource / "problems" / "identify";
   const fs::path win = windowsCopyOf(id, {"ident.yaml", "true_params.yaml", "noise.yaml"}, "identify");
