@@ -15,6 +15,7 @@
 #include "simplan/dynamics.hpp"
 #include "simplan/init_robot.hpp"
 #include "simplan/robot_loader.hpp"
+#include "simplan/settle.hpp"
 #include "simplan/simulator.hpp"
 #include "simulator/accuracy.hpp"
 #include "test_util.hpp"
@@ -108,6 +109,10 @@ TEST(InitRobot, TheCommandWritesAnOverlayThatLoadsAndStandsForABareUrdf) {
   std::getline(in, first), std::getline(in, second), std::getline(in, third);
   EXPECT_EQ(third.rfind("# Checked: holding `stand` on flat ground", 0), 0u) << third;
   const Model m = loadRobot(out.string());
+  // Whether it came to rest, as `settle` finds it over the same 5 s.
+  const RestingPose rest = settlePosture(m, Environment::flatGround(), SimOptions{}, m.postures.at("stand"), 0, 0, 5.0);
+  EXPECT_NE(third.find(rest.speed > 0.01 ? "still moved at" : "the root was at rest"), std::string::npos)
+      << third << "\nsettle: " << rest.speed << " m/s";
   const Model hand = loadRobot("biped12");
   EXPECT_EQ(m.frames[m.left_foot].name, hand.frames[hand.left_foot].name);
   for (const Joint& jt : m.joints) {

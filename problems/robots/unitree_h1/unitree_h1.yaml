@@ -1,6 +1,6 @@
 # h1_description: robot overlay written by `simplan init-robot` on 2026-12-22 (format: docs/robot-overlay.md).
 # Every value is a guess, and the comment beside it says what it was based on. Check them.
-# Checked: holding `stand` on flat ground, over 5 s of PD hold the centre of mass sank to 99.7% of its start height and the root tilted at most 0.06 rad.
+# Checked: holding `stand` on flat ground, over 5 s of PD hold the centre of mass sank to 99.7% of its start height and the root tilted at most 0.06 rad; at the end the root still moved at 0.041 m/s (swaying, not at rest).
 # Tuned by hand after init-robot: H1's collision model is one cylinder in the middle of each thigh
 # and shin, ending 0.1 m short of the knee on either side, so a kneeling H1 had nothing to rest its
 # knees on. `geometry.add` puts a sphere at each knee joint (a guess at the knee housing's size:
