@@ -216,14 +216,14 @@ TEST(BundledFiles, TheUnitreeG1PosturesRestAndItsProblemsRead) {
 }
 
 // H1's overlay adds a sphere at each knee (geometry.add), which its URDF leaves bare; on them its
-// `kneel` comes to rest upright from placements pitched by 0.1 rad either way. Without them the
-// same posture falls on its face.
-TEST(BundledFiles, TheUnitreeH1KneelsOnTheKneesItsOverlayAdds) {
+// `kneel` comes to rest upright from placements pitched -0.05 to 0.1 rad (the overlay says so).
+// Without them the same posture falls on its face.
+TEST(BundledFiles, TheUnitreeH1KneelsOnTheKneesItsOverlayAddsAndItsProblemsRead) {
   const fs::path urdf = kSource / "../shared/robots/unitree_h1/robots/h1_description/urdf/h1.urdf";
   if (!fs::exists(urdf)) GTEST_SKIP() << "../shared/robots/unitree_h1 is absent";
   const fs::path overlay = kSource / "problems/robots/unitree_h1/unitree_h1.yaml";
   const Model m = loadRobot(overlay.string());
-  for (double pitch : {-0.1, 0.0, 0.1}) {
+  for (double pitch : {-0.05, 0.0, 0.05, 0.1}) {
     SCOPED_TRACE(pitch);
     const RestingPose r = settlePosture(m, Environment::flatGround(), SimOptions{}, m.postures.at("kneel"), pitch, 0, 3.0);
     EXPECT_LT(r.speed, 0.01);
@@ -248,6 +248,16 @@ TEST(BundledFiles, TheUnitreeH1KneelsOnTheKneesItsOverlayAdds) {
   EXPECT_LT(without.nvertex(), m.nvertex());
   const RestingPose fell = settlePosture(without, Environment::flatGround(), SimOptions{}, without.postures.at("kneel"), 0.05, 0, 3.0);
   EXPECT_GT(std::abs(rotationVector(fell.root.R).y()), 1.0) << "without the knees it falls";
+  // With its legs' damping the stand is at rest within the 2 s that relative_to_start allows, and
+  // the problems place their goals at the goal postures' own heights.
+  const RestingPose stand = settlePosture(m, Environment::flatGround(), SimOptions{}, m.postures.at("stand"), 0, 0, 2.0);
+  EXPECT_LT(stand.speed, 0.01);
+  for (const auto& [problem, goal] : {std::pair<const char*, const char*>{"sit_down", "kneel"}, {"stand_up", "stand"}}) {
+    SCOPED_TRACE(problem);
+    const Problem p = readProblem((kSource / "problems/unitree_h1" / (std::string(problem) + ".yaml")).string(), m);
+    const RestingPose g = settlePosture(m, Environment::flatGround(), SimOptions{}, m.postures.at(goal), 0, 0, 2.0);
+    EXPECT_NEAR(p.goal_root.p.z(), g.root.p.z(), 1e-9);
+  }
 }
 
 TEST(BundledFiles, IdentificationFilesAndLogsWithWindowsLineEndsReadIdentically) {

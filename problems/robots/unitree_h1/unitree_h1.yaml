@@ -6,7 +6,10 @@
 # knees on. `geometry.add` puts a sphere at each knee joint (a guess at the knee housing's size:
 # check it against your robot). Then a `kneel` posture, found by settling a grid of 96 hip, knee and
 # ankle pitch angles and keeping the one that rests upright from placements pitched by -0.1 to 0.1
-# rad (docs/new-robot.md).
+# rad (docs/new-robot.md). And 16 times init-robot's kd on the hip, knee and ankle pitch joints:
+# init-robot damps each joint's own subtree, but a standing leg carries the body, and under its kd
+# H1's stand still swayed at 0.041 m/s after 5 s; with these it is at rest (0.004 m/s) after 2 s.
+# With them the kneel rests from placements pitched -0.05 to 0.1 rad; at -0.1 it falls forward.
 urdf: ../../../../shared/robots/unitree_h1/robots/h1_description/urdf/h1.urdf
 
 geometry:
@@ -23,14 +26,14 @@ geometry:
 joints:
   left_hip_yaw_joint: {armature: 0.0198, kp: 650.9, kd: 20.3}    # leg, m g l 108, I 0.159, effort limit 200
   left_hip_roll_joint: {armature: 0.0198, kp: 1586, kd: 101}    # leg, m g l 111, I 1.61, effort limit 200
-  left_hip_pitch_joint: {armature: 0.0198, kp: 1507, kd: 95.9}    # leg, m g l 136, I 1.53, effort limit 200
-  left_knee_joint: {armature: 0.0198, kp: 1921, kd: 43.7}    # leg, m g l 320, I 0.249, effort limit 300
-  left_ankle_joint: {armature: 0.0198, kp: 3207, kd: 18.1}    # leg, m g l 534, I 0.0256, effort limit 40
+  left_hip_pitch_joint: {armature: 0.0198, kp: 1507, kd: 1534}    # leg, m g l 136, I 1.53, effort limit 200
+  left_knee_joint: {armature: 0.0198, kp: 1921, kd: 699}    # leg, m g l 320, I 0.249, effort limit 300
+  left_ankle_joint: {armature: 0.0198, kp: 3207, kd: 290}    # leg, m g l 534, I 0.0256, effort limit 40
   right_hip_yaw_joint: {armature: 0.0198, kp: 652.3, kd: 20.3}    # leg, m g l 109, I 0.159, effort limit 200
   right_hip_roll_joint: {armature: 0.0198, kp: 1586, kd: 101}    # leg, m g l 111, I 1.61, effort limit 200
-  right_hip_pitch_joint: {armature: 0.0198, kp: 1507, kd: 95.9}    # leg, m g l 136, I 1.53, effort limit 200
-  right_knee_joint: {armature: 0.0198, kp: 1923, kd: 43.7}    # leg, m g l 320, I 0.249, effort limit 300
-  right_ankle_joint: {armature: 0.0198, kp: 3208, kd: 18.1}    # leg, m g l 535, I 0.0256, effort limit 40
+  right_hip_pitch_joint: {armature: 0.0198, kp: 1507, kd: 1534}    # leg, m g l 136, I 1.53, effort limit 200
+  right_knee_joint: {armature: 0.0198, kp: 1923, kd: 699}    # leg, m g l 320, I 0.249, effort limit 300
+  right_ankle_joint: {armature: 0.0198, kp: 3208, kd: 290}    # leg, m g l 535, I 0.0256, effort limit 40
   torso_joint: {armature: 0.0198, kp: 537.2, kd: 34.2}    # m g l 55.2, I 0.544, effort limit 200
   left_shoulder_pitch_joint: {armature: 0.0198, kp: 214.7, kd: 13.7}    # m g l 6.06, I 0.218, effort limit 40
   left_shoulder_roll_joint: {armature: 0.0198, kp: 196.6, kd: 12.5}    # m g l 6.02, I 0.199, effort limit 40
