@@ -186,13 +186,18 @@ TEST(BundledFiles, ProblemsWithWindowsLineEndsReadIdentically) {
   }
 }
 
+// A posture held on flat ground under the default simulation, from `pitch`.
+RestingPose restOnFlatGround(const Model& m, const std::string& posture, double pitch, double seconds) {
+  return settlePosture(m, Environment::flatGround(), SimOptions{}, m.postures.at(posture), pitch, 0, seconds);
+}
+
 // The public robot's bundled problems (problems/unitree_g1/): its overlay's postures come to rest
 // upright, kneeling also when placed pitched by 0.1 rad either way (the overlay says so), standing
 // when placed within the robustness section's start.pitch range (0.02 rad), and each problem's
 // goal, relative to its start, rests at the goal posture's own height.
 TEST(BundledFiles, TheUnitreeG1PosturesRestAndItsProblemsRead) {
-  const fs::path urdf = kSource / "../shared/robots/unitree_g1/robots/g1_description/g1_29dof_rev_1_0.urdf";
-  if (!fs::exists(urdf)) GTEST_SKIP() << "../shared/robots/unitree_g1 is absent";
+  const std::string shared = test::sharedRobotsDir();
+  if (shared.empty() || !fs::is_directory(shared + "/unitree_g1")) GTEST_SKIP() << "../shared/robots/unitree_g1 is absent";
   const Model m = loadRobot((kSource / "problems/robots/unitree_g1/unitree_g1.yaml").string());
   std::map<std::string, double> height;
   for (const char* name : {"stand", "kneel"})
@@ -200,7 +205,7 @@ TEST(BundledFiles, TheUnitreeG1PosturesRestAndItsProblemsRead) {
       const bool stand = name == std::string("stand");
       pitch *= stand ? 0.02 : 0.1;
       SCOPED_TRACE(std::string(name) + " placed at pitch " + std::to_string(pitch));
-      const RestingPose r = settlePosture(m, Environment::flatGround(), SimOptions{}, m.postures.at(name), pitch, 0, stand ? 8.0 : 3.0);
+      const RestingPose r = restOnFlatGround(m, name, pitch, stand ? 8.0 : 3.0);
       EXPECT_LT(r.speed, 0.01);  // standing on its soles' corners, G1 sways for seconds before it rests
       EXPECT_LT(std::abs(rotationVector(r.root.R).y()), 0.1);
       EXPECT_TRUE(std::isfinite(r.supportMiddle())) << "the feet touch";
@@ -219,13 +224,13 @@ TEST(BundledFiles, TheUnitreeG1PosturesRestAndItsProblemsRead) {
 // `kneel` comes to rest upright from placements pitched -0.05 to 0.1 rad (the overlay says so).
 // Without them the same posture falls on its face.
 TEST(BundledFiles, TheUnitreeH1KneelsOnTheKneesItsOverlayAddsAndItsProblemsRead) {
-  const fs::path urdf = kSource / "../shared/robots/unitree_h1/robots/h1_description/urdf/h1.urdf";
-  if (!fs::exists(urdf)) GTEST_SKIP() << "../shared/robots/unitree_h1 is absent";
+  const std::string shared = test::sharedRobotsDir();
+  if (shared.empty() || !fs::is_directory(shared + "/unitree_h1")) GTEST_SKIP() << "../shared/robots/unitree_h1 is absent";
   const fs::path overlay = kSource / "problems/robots/unitree_h1/unitree_h1.yaml";
   const Model m = loadRobot(overlay.string());
   for (double pitch : {-0.05, 0.0, 0.05, 0.1}) {
     SCOPED_TRACE(pitch);
-    const RestingPose r = settlePosture(m, Environment::flatGround(), SimOptions{}, m.postures.at("kneel"), pitch, 0, 3.0);
+    const RestingPose r = restOnFlatGround(m, "kneel", pitch, 3.0);
     EXPECT_LT(r.speed, 0.01);
     EXPECT_LT(std::abs(rotationVector(r.root.R).y()), 0.1);
     EXPECT_GT(r.root.p.z(), 0.5);
@@ -241,21 +246,21 @@ TEST(BundledFiles, TheUnitreeH1KneelsOnTheKneesItsOverlayAddsAndItsProblemsRead)
   }
   const fs::path bare = test::freshTempDir("Files", "h1_bare") / "h1.yaml";
   std::string text = kept.str();
-  const std::string from = "urdf: ../../../../shared", to = "urdf: " + (kSource / "../shared").string();
+  const std::string from = "urdf: ../../../../shared/robots", to = "urdf: " + shared;
   text.replace(text.find(from), from.size(), to);
   writeText(bare, text);
   const Model without = loadRobot(bare.string());
   EXPECT_LT(without.nvertex(), m.nvertex());
-  const RestingPose fell = settlePosture(without, Environment::flatGround(), SimOptions{}, without.postures.at("kneel"), 0.05, 0, 3.0);
+  const RestingPose fell = restOnFlatGround(without, "kneel", 0.05, 3.0);
   EXPECT_GT(std::abs(rotationVector(fell.root.R).y()), 1.0) << "without the knees it falls";
   // With its legs' damping the stand is at rest within the 2 s that relative_to_start allows, and
   // the problems place their goals at the goal postures' own heights.
-  const RestingPose stand = settlePosture(m, Environment::flatGround(), SimOptions{}, m.postures.at("stand"), 0, 0, 2.0);
+  const RestingPose stand = restOnFlatGround(m, "stand", 0, 2.0);
   EXPECT_LT(stand.speed, 0.01);
   for (const auto& [problem, goal] : {std::pair<const char*, const char*>{"sit_down", "kneel"}, {"stand_up", "stand"}}) {
     SCOPED_TRACE(problem);
     const Problem p = readProblem((kSource / "problems/unitree_h1" / (std::string(problem) + ".yaml")).string(), m);
-    const RestingPose g = settlePosture(m, Environment::flatGround(), SimOptions{}, m.postures.at(goal), 0, 0, 2.0);
+    const RestingPose g = restOnFlatGround(m, goal, 0, 2.0);
     EXPECT_NEAR(p.goal_root.p.z(), g.root.p.z(), 1e-9);
   }
 }

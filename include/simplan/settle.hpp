@@ -11,9 +11,13 @@
 
 namespace simplan {
 
+// The root speed [m/s] below which a held posture counts as at rest: `settle`, `init-robot` and a
+// problem's goal.root.relative_to_start all judge by it.
+constexpr double kRestSpeed = 0.01;
+
 struct RestingPose {
   Pose root;           // world
-  double speed = 0;    // the root's speed when the hold ends [m/s]: above ~0.01 it is not at rest
+  double speed = 0;    // the root's speed when the hold ends [m/s]
   int touching = 0;    // contact vertices touching a surface
   struct Foot {
     std::string name;
@@ -22,6 +26,7 @@ struct RestingPose {
     bool touches() const { return lo <= hi; }
   };
   std::vector<Foot> feet;  // the overlay's left and right foot, where it names them
+  bool atRest() const { return speed <= kRestSpeed; }
   Vec3 heading() const;    // the root's x axis in the ground plane
   // The middle of where the feet touch, ahead of the root along its heading; NaN when none touches.
   double supportMiddle() const;

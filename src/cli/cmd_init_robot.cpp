@@ -19,6 +19,7 @@
 #include "simplan/init_robot.hpp"
 #include "simplan/objective.hpp"
 #include "simplan/recording.hpp"
+#include "simplan/settle.hpp"
 #include "simplan/simulator.hpp"
 
 namespace simplan::cli {
@@ -68,11 +69,11 @@ StandCheck checkStand(const Model& m, double seconds) {
   }
   c.stands = lowest >= 0.8 * h0 && worst_tilt < 0.3;
   // A robot that holds but still sways is said so: a problem's goal.root.relative_to_start refuses
-  // a start posture whose root still moves faster than 0.01 m/s.
+  // a start posture that is not at rest.
   const double speed = d.v.head<3>().norm();
   c.what = "over " + num(seconds) + " s of PD hold the centre of mass sank to " + num(100 * lowest / h0) +
            "% of its start height and the root tilted at most " + num(worst_tilt, 2) + " rad; at the end the root " +
-           (speed > 0.01 ? "still moved at " + num(speed, 2) + " m/s (swaying, not at rest)" : "was at rest");
+           (speed > kRestSpeed ? "still moved at " + num(speed, 2) + " m/s (swaying, not at rest)" : "was at rest");
   return c;
 }
 

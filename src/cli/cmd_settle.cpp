@@ -61,7 +61,7 @@ int runSettle(const SettleArgs& args) {
                 "  # The same without numbers: root: {relative_to_start: {}}\n",
                 args.posture.c_str(), args.goal_for.c_str(), args.goal_for.c_str(), start.root.p.x(), start.root.p.y(),
                 start.root.p.z(), from, args.posture.c_str(), to, rest.root.p.z(), from - to);
-    if (rest.speed > 0.01 || start.speed > 0.01)
+    if (!rest.atRest() || !start.atRest())
       std::printf("  # NOT at rest after %.2f s (root speed %.2g m/s in '%s', %.2g m/s in '%s'): a goal it cannot hold\n",
                   args.seconds, start.speed, args.goal_for.c_str(), rest.speed, args.posture.c_str());
     std::printf("  root: {position: [%.3f, %.3f, %.3f], rotation: [%.3f, %.3f, %.3f]}\n", goal.p.x(), goal.p.y(),
@@ -92,7 +92,7 @@ int runSettle(const SettleArgs& args) {
   } else {
     std::printf("# %s in posture '%s' after %.2f s on flat ground: root speed %.2g m/s, %d vertices touching%s\n",
                 model.name.c_str(), args.posture.c_str(), args.seconds, rest.speed, rest.touching,
-                rest.speed > 0.01 ? " (NOT at rest: it may be falling)" : "");
+                !rest.atRest() ? " (NOT at rest: it may be falling)" : "");
     if (!feet.empty()) std::printf("# feet: %s\n", feet.c_str());
     std::printf("root: {position: [%.4f, %.4f, %.4f], rotation: [%.4f, %.4f, %.4f]}\n", p.x(), p.y(), p.z(), r.x(),
                 r.y(), r.z());

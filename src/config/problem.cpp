@@ -91,7 +91,7 @@ Pose goalRelativeToStart(const YamlReader& r, const YAML::Node& rel, const Model
   const RestingPose start = settlePosture(m, p.environment, sim, p.start_joints, p.start_pitch, 0, kRestSeconds);
   const RestingPose goal = settlePosture(m, p.environment, sim, p.goal_joints, 0, 0, kRestSeconds);
   const auto atRest = [&](const RestingPose& rp, const char* which) {
-    if (rp.speed > 0.01) {
+    if (!rp.atRest()) {
       char why[160];
       std::snprintf(why, sizeof why, "the %s posture is not at rest after %.0f s on the problem's ground (root speed %.2g m/s)",
                     which, kRestSeconds, rp.speed);

@@ -617,11 +617,8 @@ void Loader::applyOverlay() {
     if (!hit) throw Error(of, r.line, "geometry.link_spacing." + r.pattern, "matches no link of " + m_.name);
   }
 
-  for (const OverlayShape& sh : o.added_shapes) {
-    bool hit = false;
-    for (const Frame& f : m_.frames) hit = hit || f.name == sh.link;
-    if (!hit) throw Error(of, sh.line, "geometry.add", "no link named '" + sh.link + "' in " + m_.name);
-  }
+  for (const OverlayShape& sh : o.added_shapes)
+    if (m_.frameIndex(sh.link) < 0) throw Error(of, sh.line, "geometry.add", "no link named '" + sh.link + "' in " + m_.name);
 
   for (const auto& r : o.link_max_vertices) {
     bool hit = false;

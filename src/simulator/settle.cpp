@@ -67,8 +67,8 @@ RestingPose settlePosture(const Model& model, const Environment& env, const SimO
 }
 
 Pose goalUnderStart(const RestingPose& start, const RestingPose& goal, const GoalOffset& offset) {
-  const Vec3 hs = start.heading();
-  const double start_yaw = std::atan2(hs.y(), hs.x()), goal_yaw = std::atan2(goal.heading().y(), goal.heading().x());
+  const Vec3 hs = start.heading(), hg0 = goal.heading();
+  const double start_yaw = std::atan2(hs.y(), hs.x()), goal_yaw = std::atan2(hg0.y(), hg0.x());
   Pose g;
   // Goal's own roll and pitch (how the posture rests), its heading start's turned by offset.yaw.
   g.R = Eigen::AngleAxisd(start_yaw + offset.yaw - goal_yaw, Vec3::UnitZ()).toRotationMatrix() * goal.root.R;
