@@ -1,8 +1,9 @@
 // Stage 2 on a motion problem: finite-difference gradients of smoothed rollouts are consistent
 // across step sizes (the rollout is smooth enough to differentiate), and a refinement reports what
-// it did, exact and smoothed, before and after.
+// it did, exact and smoothed, before and after; the same over an ensemble of perturbed worlds.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <cstdio>
 #include <fstream>
@@ -10,6 +11,7 @@
 #include "simplan/objective.hpp"
 #include "simplan/refine.hpp"
 #include "simplan/robot_loader.hpp"
+#include "simplan/robust_objective.hpp"
 
 namespace fs = std::filesystem;
 
@@ -18,7 +20,7 @@ namespace {
 
 const std::string kHumanoid = std::string(SIMPLAN_SOURCE_DIR) + "/problems/robots/humanoid32/humanoid32.yaml";
 
-std::string problemFile(const std::string& name, const std::string& goal) {
+std::string problemFile(const std::string& name, const std::string& goal, const std::string& extra = "") {
   const fs::path dir = fs::temp_directory_path() / ("simplan_refine_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   const std::string path = (dir / name).string();
@@ -26,7 +28,7 @@ std::string problemFile(const std::string& name, const std::string& goal) {
 start: {posture: stand, settle_time: 0.2}
 search_space: {symmetric: true, duration: [1.2, 1.6], settle_time: 0.3}
 refine: {smoothing: 0.002, max_iterations: 3}
-)";
+)" << extra;
   return path;
 }
 
@@ -185,6 +187,174 @@ TEST_F(RefineSmall, SharedBudgetEndsAfterTheSeedThatSpentIt) {
   EXPECT_TRUE(r.seeds[0].rounds.empty());
   EXPECT_EQ(r.best, 0);
   EXPECT_EQ(r.best_terms.objective, r.seeds[0].exact_before.objective);
+}
+
+// Three perturbed worlds besides the nominal one (drag_anchors: the exact law the smoothed one tends
+// to), with or without an encoder offset.
+std::string ensembleSection(double drag_anchors, bool offset = true) {
+  return R"(robustness:
+  scenarios: 4
+  curriculum: false
+  link_groups: {trunk: [pelvis, chest]}
+  joint_groups: {legs: ["*_hip_?", "*_knee_p", "*_ankle_?"]}
+  perturb:
+    contact.*.mu: {scale: [0.7, 1.3]}
+    contact.default.kp: {scale: [0.5, 2.0], distribution: log_uniform}
+    kp_scale.legs: {range: [0.85, 1.15]}
+    mass_scale.trunk: {range: [0.9, 1.1]}
+)" + std::string(offset ? "    joint_offset.l_knee_p: {range: [-0.005, 0.005]}\n" : "") +
+         "  drag_anchor_probability: " + std::to_string(drag_anchors) + "\n";
+}
+
+// The ensemble NLP's functions are the mean of every world's smoothed terms, and they are smooth
+// enough to differentiate: central differences at h and h / 4 agree. Not with the knee's encoder
+// offset: it tilts a foot by a few mrad, its heel or toe vertices then hover within the smoothing's
+// reach, and the worlds' derivatives differ by up to a factor 10 between the two steps (measured;
+// docs/refine.md).
+TEST(EnsembleSmooth, IsTheMeanOfTheWorldsAndItsDifferencesAgreeAcrossStepSizes) {
+  const Model m = loadRobot(kHumanoid, {});
+  const Problem p = readProblem(problemFile("crouch_ensemble.yaml", "goal: {posture: stand, root: {position: [0, 0, 0.92]}}",
+                                            ensembleSection(0.5, false)),
+                                m);
+  const MotionObjective nominal(m, p);
+  const RobustObjective robust(nominal, 7);
+  ASSERT_EQ(robust.size(), 4);
+  RefineWorlds worlds(robust, 2);
+  ASSERT_EQ(worlds.size(), 4);
+  VecX g = nominal.straightGene(1.4);
+  const GeneMap& gm = nominal.genes();
+  int knee = -1;
+  for (int k = 0; k < gm.perPosture(); ++k) {
+    const std::string& name = m.joints[gm.joint[k]].name;
+    if (name == "l_knee_p") knee = k;
+    const double dq = name == "l_knee_p" ? 0.3 : (name == "l_hip_p" || name == "l_ankle_p") ? -0.15 : 0;
+    g[k] += dq / (gm.upper[k] - gm.lower[k]);
+  }
+  ASSERT_GE(knee, 0);
+  // The mean, world by world on this thread.
+  const SmoothTerms mean = worlds.smooth(g);
+  double objective = 0, inv_score = 0;
+  VecX gsum = VecX::Zero(SmoothTerms::kCount);
+  std::vector<double> per_world;
+  for (int k = 0; k < robust.size(); ++k) {
+    auto d = robust.world(k).makeSmoothRolloutData();
+    const SmoothTerms t = robust.world(k).evaluateSmooth(g, *d);
+    objective += t.objective / 4;
+    inv_score += t.inv_score / 4;
+    gsum += t.g / 4;
+    per_world.push_back(t.inv_score);
+  }
+  EXPECT_NEAR(mean.objective, objective, 1e-9 * std::abs(objective));
+  EXPECT_NEAR(mean.inv_score, inv_score, 1e-9 * inv_score);
+  EXPECT_LT((mean.g - gsum).cwiseAbs().maxCoeff(), 1e-12);
+  // The worlds differ, or the mean would say nothing about the ensemble.
+  EXPECT_GT(*std::max_element(per_world.begin(), per_world.end()) - *std::min_element(per_world.begin(), per_world.end()), 1e-3);
+
+  auto f = [&](const VecX& x) {
+    const SmoothTerms t = worlds.smooth(x);
+    VecX r(1 + SmoothTerms::kCount);
+    r << t.inv_score, t.g;
+    return r;
+  };
+  EXPECT_EQ(f(g), f(g));  // the same numbers whatever thread ran which world
+  VecX e = VecX::Zero(nominal.dim());
+  e[knee] = 1;
+  const double h = 4e-3;
+  const VecX d1 = (f(g + h * e) - f(g - h * e)) / (2 * h);
+  const VecX d2 = (f(g + h / 4 * e) - f(g - h / 4 * e)) / (h / 2);
+  EXPECT_GT(std::abs(d1[0]), 1e-3);
+  EXPECT_NEAR(d1[0], d2[0], 0.2 * std::abs(d2[0]));
+  EXPECT_TRUE(d1.allFinite() && d2.allFinite());
+}
+
+// Over an ensemble whose worlds all use dragged anchors (the law the smoothed one smooths), the mean
+// of the smoothed worlds tends to the mean of the exact ones as the smoothing goes to zero.
+TEST(EnsembleSmooth, ApproachesTheExactEnsembleAsTheSmoothingVanishes) {
+  const Model m = loadRobot(kHumanoid, {});
+  Problem p = readProblem(problemFile("fall_ensemble.yaml", R"(goal: {posture: kneel, root: {position: [0.21, 0, 0.524]}}
+objective:
+  root_position: {soft: 0.1, hard: 100}
+  root_rotation: {soft: 0.2, hard: 100}
+  foot_force: {soft: 300, hard: 1e4}
+  foot_moment: {soft: 5, hard: 500}
+  joint_torque: {soft: 300, hard: 1e12}
+  joint_velocity: {soft: 3.14, hard: 1e12}
+  collision_hard: 1e12)", ensembleSection(1.0)),
+                          m);
+  p.sim.anchor = AnchorMode::Drag;
+  p.space.settle_max_time = p.space.settle_time;  // the smoothed rollout has a fixed length
+  const MotionObjective exact_nominal(m, p);
+  const RobustObjective exact_robust(exact_nominal, 7);
+  const VecX gene = exact_nominal.straightGene(1.4);
+  double exact_score = 0, exact_pf = 0;
+  for (int k = 0; k < exact_robust.size(); ++k) {
+    auto d = exact_robust.world(k).makeRolloutData();
+    const RolloutTerms t = exact_robust.world(k).evaluate(gene, *d);
+    ASSERT_TRUE(t.completed) << "world " << k;
+    exact_score += t.inv_score / 4;
+    exact_pf += t.P_f / 4;
+  }
+  ASSERT_GT(exact_pf, 0);
+  std::vector<double> err;
+  for (double eps : {1e-3, 1e-6}) {
+    p.refine.smoothing = eps;
+    const MotionObjective nominal(m, p);
+    const RobustObjective robust(nominal, 7);
+    RefineWorlds worlds(robust, 2);
+    const SmoothTerms t = worlds.smooth(gene);
+    const double e_score = std::abs(t.inv_score - exact_score) / exact_score;
+    const double e_pf = std::abs(t.P_f - exact_pf) / exact_pf;
+    std::printf("smoothing %g: mean score %.3g, mean P_f %.3g (relative errors)\n", eps, e_score, e_pf);
+    err.push_back(e_score + e_pf);
+    if (eps == 1e-6) {
+      EXPECT_LT(e_score, 0.01);
+      EXPECT_LT(e_pf, 0.3);  // impact peaks, as on the nominal robot alone (above)
+    }
+  }
+  EXPECT_LT(err[1], err[0]);
+}
+
+// Stage 2 over an ensemble decides on stage 1's robust score over every world: what it reports is
+// that score recomputed from scratch, and its answer never scores worse than its seed.
+TEST(RefineEnsemble, DecidesOnTheExactRobustScoreAndNeverEndsWorse) {
+  const Model m = loadRobot(kHumanoid, {});
+  const Problem p = readProblem(problemFile("small_ensemble.yaml", "goal: {posture: kneel, root: {position: [0.21, 0, 0.524]}}",
+                                            ensembleSection(0.5)),
+                                m);
+  const MotionObjective nominal(m, p);
+  const RobustObjective robust(nominal, 7);
+  RefineOptions o = refineOptionsOf(p);
+  o.progress = false;
+  o.threads = 2;
+  o.rounds = 2;
+  const VecX seed = nominal.straightGene(1.4);
+  const RefineResult r = refine(robust, {seed}, o);
+  ASSERT_EQ(r.seeds.size(), 1u);
+  EXPECT_EQ(r.worlds, 4);
+  const SeedRefinement& s = r.seeds[0];
+  // Every round's stencils ran in all four worlds.
+  for (const RefineRound& rr : s.rounds) EXPECT_GT(rr.rollouts, 4 * 2 * nominal.dim());
+  const auto score = [&](const VecX& gene) {
+    std::vector<double> f;
+    int feasible = 0;
+    for (int k = 0; k < robust.size(); ++k) {
+      auto d = robust.world(k).makeRolloutData();
+      const RolloutTerms t = robust.world(k).evaluate(gene, *d);
+      f.push_back(t.objective);
+      feasible += t.feasible ? 1 : 0;
+    }
+    return combineWorlds(robust.settings(), robust.size(), f, feasible);
+  };
+  const Evaluation before = score(seed), after = score(r.best_gene);
+  EXPECT_EQ(s.score_before.f, before.f);
+  EXPECT_EQ(r.best_score.f, after.f);
+  EXPECT_EQ(r.best_score.feasible, after.feasible);
+  EXPECT_LE(after.f, before.f);
+  EXPECT_EQ(s.accepted, s.score_after.f < s.score_before.f);
+  EXPECT_EQ(static_cast<int>(r.best_worlds.size()), 4);
+  // The robust score is not the nominal one: it is the mean over worlds that differ.
+  auto d0 = nominal.makeRolloutData();
+  EXPECT_NE(s.score_before.f, robust.world(0).evaluate(seed, *d0).objective);
 }
 
 }  // namespace

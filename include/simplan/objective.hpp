@@ -65,14 +65,17 @@ struct RolloutTerms {
 };
 
 // Stage 2's functions of a gene (docs/refine.md): a rollout in the smoothed simulator that always
-// runs to its end, the objective 1/S + W_f P_f and smooth constraints g <= 0 standing for the
-// penalty terms of weight 1e6. P_f is in the objective because the exact objective weighs it as
-// part of the score (W_f = 1e3 against a feasibility bound of 1000), not as a barrier.
+// runs to its end, the objective 1/S + W_f P_f + W_r P_r and smooth constraints g <= 0 standing for
+// the penalty terms of weight 1e6. P_f is in the objective because the exact objective weighs it as
+// part of the score (W_f = 1e3 against a feasibility bound of 1000), not as a barrier; P_r because,
+// averaged over an ensemble, it is what ranks the worlds that miss the goal by how far they miss it
+// (zero for a world that ends within the soft limits).
 struct SmoothTerms {
   enum Constraint { JointExcess, FootExcess, RootPosition, RootRotation, CollisionDepth, kCount };
   static const char* name(int k);
-  double objective = 0;     // inv_score + W_f P_f
+  double objective = 0;     // inv_score + W_f P_f + W_r P_r
   double P_f = 0;           // as the exact objective takes it (Eq. 4 on the smoothed rollout)
+  double P_r = 0;           // the goal barrier at the rollout's end, without the end-speed terms
   double inv_score = 0;
   VecX g = VecX::Zero(kCount);
 };

@@ -22,10 +22,13 @@ int runRefine(const RefineArgs& args) {
   const int seeds = args.seeds >= 0 ? args.seeds : problem.refine.seeds;
   const RefineResult r = refineRun(objective, args.run_dir, args.out, seeds, o);
   const auto& first = r.seeds.front();
-  std::cout << "stage 1 best " << first.exact_before.objective << " ("
-            << (first.exact_before.feasible ? "feasible" : "infeasible") << "), after Ipopt " << r.best_terms.objective
-            << " (" << (r.best_terms.feasible ? "feasible" : "infeasible") << "), " << r.rollouts << " rollouts in "
-            << r.wall_seconds << " s\nwrote " << args.out << "/result.json, best_trajectory.csv\n";
+  const char* what = r.worlds > 1 ? "robust objective" : "objective";
+  std::cout << "stage 1 best " << what;
+  if (r.worlds > 1) std::cout << " over " << r.worlds << " worlds";
+  std::cout << " " << first.score_before.f << " (" << (first.score_before.feasible ? "feasible" : "infeasible")
+            << "), after Ipopt " << r.best_score.f << " (" << (r.best_score.feasible ? "feasible" : "infeasible") << "), "
+            << r.rollouts << " rollouts in " << r.wall_seconds << " s\nwrote " << args.out
+            << "/result.json, best_trajectory.csv\n";
   return 0;
 }
 

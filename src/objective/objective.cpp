@@ -390,10 +390,16 @@ SmoothTerms MotionObjective::evaluateSmooth(const VecX& gene, SimData& d, Record
   SmoothTerms r;
   r.inv_score = op.w_t * traj.duration() + op.w_e * std::sqrt(sum_tau2) + op.w_e * std::sqrt(sum_w2);
   r.P_f = worst ? pf : pf / total;
-  r.objective = r.inv_score + op.W_f * r.P_f;
   const Pose root = rootPose(d.q);
-  const Vec3 dp = (root.p - problem_.goal_root.p).cwiseAbs() / op.root_position.soft;
-  const Vec3 dr = rotationVector(problem_.goal_root.R.transpose() * root.R).cwiseAbs() / op.root_rotation.soft;
+  const Vec3 ep = (root.p - problem_.goal_root.p).cwiseAbs();
+  const Vec3 er = rotationVector(problem_.goal_root.R.transpose() * root.R).cwiseAbs();
+  // Eq. 6's goal barrier as the exact objective takes it (without the end-speed terms): quadratic
+  // beyond the soft limit, so smooth, and what tells a world that misses the goal or falls from one
+  // that reaches it by the size of its miss.
+  r.P_r = barrierSum(ep, op.root_position) + barrierSum(er, op.root_rotation);
+  r.objective = r.inv_score + op.W_f * r.P_f + op.W_r * r.P_r;
+  const Vec3 dp = ep / op.root_position.soft;
+  const Vec3 dr = er / op.root_rotation.soft;
   r.g[SmoothTerms::JointExcess] = ej / total - kExcessAllowance;
   r.g[SmoothTerms::FootExcess] = ef / total - kExcessAllowance;
   r.g[SmoothTerms::RootPosition] = smoothMax(dp, beta) - 1;

@@ -94,7 +94,7 @@ std::string termsLine(const RolloutTerms& t) {
 }
 
 json smoothToJson(const SmoothTerms& t) {
-  json j = {{"objective", t.objective}, {"inv_score", t.inv_score}, {"P_f", t.P_f}};
+  json j = {{"objective", t.objective}, {"inv_score", t.inv_score}, {"P_f", t.P_f}, {"P_r", t.P_r}};
   for (int k = 0; k < SmoothTerms::kCount; ++k) j[SmoothTerms::name(k)] = t.g[k];
   return j;
 }
@@ -104,11 +104,13 @@ json stage2Json(const RefineResult& r) {
   for (const auto& s : r.seeds) {
     json rounds = json::array();
     for (const RefineRound& rr : s.rounds)
-      rounds.push_back({{"radius", rr.radius}, {"ipopt_status", rr.status}, {"iterations", rr.iterations},
+      rounds.push_back({{"radius", rr.radius}, {"worlds", rr.worlds}, {"ipopt_status", rr.status}, {"iterations", rr.iterations},
                         {"rollouts", rr.rollouts}, {"smoothed_before", rr.smooth_before},
                         {"smoothed_after", std::isfinite(rr.smooth_after) ? json(rr.smooth_after) : json()}, {"exact_final", rr.exact_final},
                         {"exact_after", rr.exact_after}, {"from_iterate", rr.from_iterate}, {"accepted", rr.accepted}});
     seeds.push_back({{"ipopt_status", s.nlp.status},
+                     {"score_before", {{"objective", s.score_before.f}, {"feasible", s.score_before.feasible}}},
+                     {"score_after", {{"objective", s.score_after.f}, {"feasible", s.score_after.feasible}}},
                      {"iterations", s.iterations},
                      {"rollouts", s.rollouts},
                      {"seconds", s.seconds},
@@ -121,7 +123,8 @@ json stage2Json(const RefineResult& r) {
                      {"gene_before", std::vector<double>(s.gene_before.data(), s.gene_before.data() + s.gene_before.size())},
                      {"gene_after", std::vector<double>(s.gene_after.data(), s.gene_after.data() + s.gene_after.size())}});
   }
-  return {{"seeds", seeds}, {"best_seed", r.best}, {"rollouts", r.rollouts}, {"wall_seconds", r.wall_seconds}};
+  return {{"seeds", seeds}, {"worlds", r.worlds}, {"best_seed", r.best}, {"rollouts", r.rollouts},
+          {"wall_seconds", r.wall_seconds}};
 }
 
 // The part of result.json that describes the final motion.
@@ -372,16 +375,22 @@ PlanResult plan(const MotionObjective& obj, const PlanOptions& options) {
     RefineOptions ro = options.refine_options;
     ro.threads = options.threads;
     ro.progress = options.progress;
-    result.stage2 = refine(obj, seeds, ro);
-    // Stage 2 refines the nominal objective; with an ensemble its gene must also score better there.
-    std::vector<RolloutTerms> refined_terms;
-    const Evaluation refined = inEveryWorld(result.stage2->best_gene, refined_terms);
-    if (result.stage2->best_terms.objective < result.best.objective &&
-        (robust.size() == 1 || refined.f < result.robust.f)) {
-      result.best_gene = result.stage2->best_gene;
-      result.best = result.stage2->best_terms;
-      result.robust = refined;
-      result.world_terms = refined_terms;
+    // With an ensemble, stage 2 works on stage 1's robust objective over all K worlds, whatever level
+    // the curriculum reached, and is judged on it.
+    if (robust.size() > 1) {
+      result.stage2 = refine(robust, seeds, ro);
+      if (result.stage2->best_score.f < result.robust.f) {
+        result.best_gene = result.stage2->best_gene;
+        result.best = obj.evaluate(result.best_gene, *obj.makeRolloutData());
+        result.robust = result.stage2->best_score;
+        result.world_terms = result.stage2->best_worlds;
+      }
+    } else {
+      result.stage2 = refine(obj, seeds, ro);
+      if (result.stage2->best_terms.objective < result.best.objective) {
+        result.best_gene = result.stage2->best_gene;
+        result.best = result.stage2->best_terms;
+      }
     }
   }
   if (robust.size() == 1) result.robust = Evaluation{result.best.objective, result.best.feasible, 1};
@@ -451,12 +460,24 @@ RefineResult refineRun(const MotionObjective& obj, const std::string& run_dir, c
       throw Error((std::filesystem::path(run_dir) / "result.json").string(), 0, "gene",
                   "has " + std::to_string(g.size()) + " values but the problem has " + std::to_string(obj.dim()) +
                       " genes: the run was made for another problem");
-  const RefineResult r = refine(obj, genes, options);
+  // The run's own ensemble (its search seed draws it), so that stage 2 continues on the objective
+  // stage 1 optimized.
+  unsigned long long search_seed = obj.problem().search.seed;
+  {
+    const std::string path = (std::filesystem::path(run_dir) / "result.json").string();
+    std::ifstream in(path);
+    const json j = json::parse(in, nullptr, false);
+    if (j.is_object() && j.contains("seed") && j.at("seed").is_number_unsigned()) search_seed = j.at("seed").get<unsigned long long>();
+  }
+  const RobustObjective robust(obj, ensembleSeed(obj.problem(), search_seed));
+  const RefineResult r = robust.size() > 1 ? refine(robust, genes, options) : refine(obj, genes, options);
   if (!out_dir.empty()) {
-    json j = runJson(obj, r.best_gene, r.best_terms);
+    // The nominal world with the problem's own limits (the ensemble's world 0 may have a goal margin).
+    const RolloutTerms nominal = robust.size() > 1 ? obj.evaluate(r.best_gene, *obj.makeRolloutData()) : r.best_terms;
+    json j = runJson(obj, r.best_gene, nominal);
     j["source_run"] = run_dir;
-    j["stage1"] = {{"objective", r.seeds.front().exact_before.objective},
-                   {"feasible", r.seeds.front().exact_before.feasible}};
+    j["seed"] = search_seed;  // the ensemble's, and what the robustness check's fresh worlds avoid
+    j["stage1"] = {{"objective", r.seeds.front().score_before.f}, {"feasible", r.seeds.front().score_before.feasible}};
     j["stage2"] = stage2Json(r);
     writeRunFolder(obj, out_dir, r.best_gene, j, nullptr);
   }

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cstdio>
 #include <limits>
+#include <string>
 
 #include "simplan/thread_pool.hpp"
 
@@ -21,12 +22,121 @@ RefineOptions refineOptionsOf(const Problem& p) {
   return o;
 }
 
+RefineWorlds::RefineWorlds(const MotionObjective& nominal, int threads) : pool_(threads) {
+  worlds_.push_back(&nominal);
+  makeData();
+}
+
+RefineWorlds::RefineWorlds(const RobustObjective& ensemble, int threads) : pool_(threads) {
+  for (int k = 0; k < ensemble.size(); ++k) worlds_.push_back(&ensemble.world(k));
+  if (ensemble.size() > 1) settings_ = &ensemble.settings();
+  makeData();
+}
+
+void RefineWorlds::setSmoothWorlds(std::vector<int> worlds) {
+  if (worlds.empty())
+    for (int k = 0; k < size(); ++k) worlds.push_back(k);
+  smooth_worlds_ = std::move(worlds);
+}
+
+void RefineWorlds::makeData() {
+  setSmoothWorlds({});
+  smooth_data_.resize(pool_.size());
+  exact_data_.resize(pool_.size());
+  // Each worker allocates its own (thread_pool.hpp says why).
+  pool_.forEachWorker([&](int w) {
+    for (const MotionObjective* o : worlds_) {
+      smooth_data_[w].push_back(o->makeSmoothRolloutData());
+      exact_data_[w].push_back(o->makeRolloutData());
+    }
+  });
+}
+
+SmoothTerms meanSmoothTerms(const std::vector<SmoothTerms>& worlds) {
+  SmoothTerms m;
+  if (worlds.empty()) return m;
+  for (const SmoothTerms& t : worlds) {
+    m.objective += t.objective;
+    m.P_f += t.P_f;
+    m.P_r += t.P_r;
+    m.inv_score += t.inv_score;
+    m.g += t.g;
+  }
+  const double n = static_cast<double>(worlds.size());
+  m.objective /= n;
+  m.P_f /= n;
+  m.P_r /= n;
+  m.inv_score /= n;
+  m.g /= n;
+  return m;
+}
+
+void RefineWorlds::evaluate(const std::vector<VecX>& smooth_genes, std::vector<SmoothTerms>& smooth,
+                            const std::vector<VecX>& exact_genes, std::vector<Exact>& exact) {
+  const int K = size(), A = static_cast<int>(smooth_worlds_.size());
+  const int ns = static_cast<int>(smooth_genes.size()), ne = static_cast<int>(exact_genes.size());
+  std::vector<SmoothTerms> s(static_cast<size_t>(ns) * A);
+  exact.assign(ne, Exact{});
+  for (Exact& e : exact) e.worlds.resize(K);
+  // Smoothed tasks first (gene i / A, world smooth_worlds_[i % A]), then exact ones. Each writes its
+  // own slot, and the means below sum them in a fixed order, so the result does not depend on the
+  // thread count.
+  pool_.parallelFor(ns * A + ne * K, [&](int i, int w) {
+    if (i < ns * A) {
+      const int k = smooth_worlds_[i % A];
+      s[i] = worlds_[k]->evaluateSmooth(smooth_genes[i / A], *smooth_data_[w][k]);
+      return;
+    }
+    const int j = i - ns * A, k = j % K;
+    exact[j / K].worlds[k] = worlds_[k]->evaluate(exact_genes[j / K], *exact_data_[w][k]);
+  });
+  smooth.resize(ns);
+  for (int g = 0; g < ns; ++g)
+    smooth[g] = meanSmoothTerms(std::vector<SmoothTerms>(s.begin() + g * A, s.begin() + (g + 1) * A));
+  for (Exact& e : exact) {
+    if (!settings_) {
+      e.score = Evaluation{e.worlds[0].objective, e.worlds[0].feasible, 1};
+      continue;
+    }
+    std::vector<double> f;
+    int feasible = 0;
+    for (const RolloutTerms& t : e.worlds) {
+      f.push_back(t.objective);
+      feasible += t.feasible ? 1 : 0;
+    }
+    e.score = combineWorlds(*settings_, K, f, feasible);
+  }
+}
+
+SmoothTerms RefineWorlds::smooth(const VecX& gene) {
+  std::vector<SmoothTerms> s;
+  std::vector<Exact> e;
+  evaluate({gene}, s, {}, e);
+  return s[0];
+}
+
+RefineWorlds::Exact RefineWorlds::exact(const VecX& gene) {
+  std::vector<SmoothTerms> s;
+  std::vector<Exact> e;
+  evaluate({}, s, {gene}, e);
+  return e[0];
+}
+
 RefineResult refine(const MotionObjective& obj, const std::vector<VecX>& seeds, const RefineOptions& o) {
+  RefineWorlds worlds(obj, o.threads);
+  return refine(worlds, seeds, o);
+}
+
+RefineResult refine(const RobustObjective& obj, const std::vector<VecX>& seeds, const RefineOptions& o) {
+  RefineWorlds worlds(obj, o.threads);
+  return refine(worlds, seeds, o);
+}
+
+RefineResult refine(RefineWorlds& worlds, const std::vector<VecX>& seeds, const RefineOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
-  ThreadPool pool(o.threads);
-  const auto smooth = perWorker(pool, [&] { return obj.makeSmoothRolloutData(); });
-  const auto exact = perWorker(pool, [&] { return obj.makeRolloutData(); });
+  const int K = worlds.size();
   RefineResult result;
+  result.worlds = K;
 
   const auto since = [](std::chrono::steady_clock::time_point t) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
@@ -42,9 +152,17 @@ RefineResult refine(const MotionObjective& obj, const std::vector<VecX>& seeds, 
     const auto seed_t0 = std::chrono::steady_clock::now();
     SeedRefinement sr;
     sr.gene_before = sr.gene_after = seeds[k];
-    sr.exact_before = sr.exact_after = obj.evaluate(seeds[k], *exact[0]);
-    sr.smooth_before = sr.smooth_after = obj.evaluateSmooth(seeds[k], *smooth[0]);
-    result.rollouts += 2;
+    {
+      std::vector<SmoothTerms> s;
+      std::vector<RefineWorlds::Exact> e;
+      worlds.setSmoothWorlds({});
+      worlds.evaluate({seeds[k]}, s, {seeds[k]}, e);
+      sr.smooth_before = sr.smooth_after = s[0];
+      sr.score_before = sr.score_after = e[0].score;
+      sr.exact_before = sr.exact_after = e[0].worlds[0];
+      sr.worlds_after = e[0].worlds;
+    }
+    result.rollouts += 2 * K;
     double radius = o.trust_region;
     for (int round = 0; round < o.rounds; ++round) {
       const double used = since(seed_t0);
@@ -61,85 +179,106 @@ RefineResult refine(const MotionObjective& obj, const std::vector<VecX>& seeds, 
       const VecX hi = (center.array() + radius).min(1.0).matrix();
       const VecX span = (hi - lo).cwiseMax(1e-12);
       const auto toGene = [&](const VecX& y) -> VecX { return lo + y.cwiseProduct(span); };
-      const VecX g_allow = sr.smooth_after.g.cwiseMax(0.0);
-      long round_rollouts = 0;
+      // The NLP averages the worlds in which the current gene completes (all, when it completes in
+      // none or the option is off): where it stops at a hard limit, the robot has fallen, the
+      // smoothed rollout's end hardly depends on the gene, and its differences are noise.
+      std::vector<int> active;
+      if (o.completed_worlds_only)
+        for (int w = 0; w < K; ++w)
+          if (sr.worlds_after[w].completed) active.push_back(w);
+      worlds.setSmoothWorlds(active);
+      const SmoothTerms center_smooth = worlds.smooth(center);
+      const VecX g_allow = center_smooth.g.cwiseMax(0.0);
+      long round_rollouts = static_cast<long>(worlds.smoothWorlds().size());
       // A single point is one of Ipopt's iterates or line-search trials (a stencil comes as 2n): its
       // exact rollout runs beside the smoothed one, on a thread that would otherwise wait, and the
       // round's candidate is the best exact point Ipopt visited, not only its last. The smoothed
       // objective is a stand-in whose minimum need not be the exact one's.
       VecX probe_best;
-      RolloutTerms probe_best_terms;
-      probe_best_terms.objective = std::numeric_limits<double>::infinity();
+      RefineWorlds::Exact probe_best_terms;
+      probe_best_terms.score.f = std::numeric_limits<double>::infinity();
       const NlpBatchFunction f = [&](const std::vector<VecX>& y, std::vector<VecX>& out) {
-        out.assign(y.size(), VecX());
-        const int n = static_cast<int>(y.size()), items = n == 1 ? 2 : n;
-        RolloutTerms probe;
-        pool.parallelFor(items, [&](int i, int w) {
-          const VecX gene = toGene(y[i == n ? 0 : i]);
-          if (i == n) {
-            probe = obj.evaluate(gene, *exact[w]);
-            return;
-          }
-          const SmoothTerms t = obj.evaluateSmooth(gene, *smooth[w]);
+        const int n = static_cast<int>(y.size());
+        std::vector<VecX> genes(n);
+        for (int i = 0; i < n; ++i) genes[i] = toGene(y[i]);
+        std::vector<SmoothTerms> s;
+        std::vector<RefineWorlds::Exact> probe;
+        worlds.evaluate(genes, s, n == 1 ? genes : std::vector<VecX>{}, probe);
+        out.assign(n, VecX());
+        for (int i = 0; i < n; ++i) {
           out[i].resize(1 + SmoothTerms::kCount);
-          out[i][0] = t.objective;
-          out[i].tail(SmoothTerms::kCount) = t.g - g_allow;
-        });
-        round_rollouts += items;
-        if (n == 1 && probe.objective < probe_best_terms.objective) {
-          probe_best = toGene(y[0]);
-          probe_best_terms = probe;
+          out[i][0] = s[i].objective;
+          out[i].tail(SmoothTerms::kCount) = s[i].g - g_allow;
+        }
+        round_rollouts += static_cast<long>(n * worlds.smoothWorlds().size() + probe.size() * K);
+        if (n == 1 && probe[0].score.f < probe_best_terms.score.f) {
+          probe_best = genes[0];
+          probe_best_terms = probe[0];
         }
       };
       NlpOptions nlp = o.nlp;
       nlp.fd_step = o.nlp.fd_step / span.maxCoeff();  // the same step in gene units where the box is whole
       if (seed_budget > 0) nlp.max_seconds = seed_budget - used;
-      sr.nlp = minimizeNlp(obj.dim(), SmoothTerms::kCount, f, (center - lo).cwiseQuotient(span), nlp);
+      sr.nlp = minimizeNlp(static_cast<int>(center.size()), SmoothTerms::kCount, f, (center - lo).cwiseQuotient(span), nlp);
       sr.nlp.x = toGene(sr.nlp.x);
       RefineRound rr;
       rr.radius = radius;
       rr.status = sr.nlp.status;
       rr.iterations = sr.nlp.iterations;
-      rr.smooth_before = sr.smooth_after.objective;
-      RolloutTerms t = obj.evaluate(sr.nlp.x, *exact[0]);
-      round_rollouts += 1;
-      rr.exact_final = t.objective;
+      rr.worlds = static_cast<int>(worlds.smoothWorlds().size());
+      rr.smooth_before = center_smooth.objective;
+      RefineWorlds::Exact t = worlds.exact(sr.nlp.x);
+      round_rollouts += K;
+      rr.exact_final = t.score.f;
       VecX candidate = sr.nlp.x;
-      if (probe_best_terms.objective < t.objective) {
+      if (probe_best_terms.score.f < t.score.f) {
         candidate = probe_best;
         t = probe_best_terms;
         rr.from_iterate = true;
       }
-      rr.exact_after = t.objective;
+      rr.exact_after = t.score.f;
       rr.rollouts = round_rollouts;
-      rr.accepted = t.objective < sr.exact_after.objective;
+      rr.accepted = t.score.f < sr.score_after.f;
       if (rr.accepted) {
         radius = std::max(radius, std::min(2 * radius, o.trust_region_max));
         sr.gene_after = candidate;
-        sr.exact_after = t;
-        sr.smooth_after = obj.evaluateSmooth(sr.gene_after, *smooth[0]);
-        rr.rollouts += 1;
+        sr.score_after = t.score;
+        sr.exact_after = t.worlds[0];
+        sr.worlds_after = t.worlds;
+        rr.smooth_after = worlds.smooth(sr.gene_after).objective;
+        rr.rollouts += rr.worlds;
       } else {
         radius /= 2;
+        rr.smooth_after = std::numeric_limits<double>::quiet_NaN();
       }
-      rr.smooth_after = rr.accepted ? sr.smooth_after.objective : std::numeric_limits<double>::quiet_NaN();
       sr.iterations += rr.iterations;
       sr.rollouts += rr.rollouts;
       result.rollouts += rr.rollouts;
       if (o.progress)
-        std::fprintf(stderr, "refine seed %zu/%zu round %d (radius %.3g): %s after %d iterations, %ld rollouts; "
-                     "exact objective %.4g -> %.4g (%s)\n",
-                     k + 1, seeds.size(), round + 1, rr.radius, rr.status.c_str(), rr.iterations, rr.rollouts,
-                     sr.exact_before.objective, t.objective, rr.accepted ? "accepted" : "rejected");
+        std::fprintf(stderr, "refine seed %zu/%zu round %d (radius %.3g%s): %s after %d iterations, %ld rollouts; "
+                     "exact %s %.4g -> %.4g (%s)\n",
+                     k + 1, seeds.size(), round + 1, rr.radius,
+                     K > 1 ? (", NLP over " + std::to_string(rr.worlds) + " worlds").c_str() : "", rr.status.c_str(),
+                     rr.iterations, rr.rollouts,
+                     K > 1 ? ("robust objective over " + std::to_string(K) + " worlds").c_str() : "objective",
+                     sr.score_before.f, t.score.f, rr.accepted ? "accepted" : "rejected");
       sr.rounds.push_back(rr);
     }
-    sr.accepted = sr.exact_after.objective < sr.exact_before.objective;
+    sr.accepted = sr.score_after.f < sr.score_before.f;
+    if (sr.accepted) {
+      worlds.setSmoothWorlds({});
+      sr.smooth_after = worlds.smooth(sr.gene_after);
+      sr.rollouts += K;
+      result.rollouts += K;
+    }
     sr.seconds = since(seed_t0);
-    const RolloutTerms& final_terms = sr.accepted ? sr.exact_after : sr.exact_before;
-    if (result.best < 0 || final_terms.objective < result.best_terms.objective) {
+    // gene_after, score_after and worlds_after are the seed's when nothing was accepted.
+    if (result.best < 0 || sr.score_after.f < result.best_score.f) {
       result.best = static_cast<int>(k);
-      result.best_terms = final_terms;
-      result.best_gene = sr.accepted ? sr.gene_after : sr.gene_before;
+      result.best_score = sr.score_after;
+      result.best_terms = sr.exact_after;
+      result.best_worlds = sr.worlds_after;
+      result.best_gene = sr.gene_after;
     }
     result.seeds.push_back(std::move(sr));
   }
