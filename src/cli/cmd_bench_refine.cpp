@@ -1,5 +1,6 @@
 // simplan bench refine: per problem and seed, stage 1 alone for a wall budget against stage 1 for
-// half of it and Ipopt for the other half; the exact objective and feasibility of each.
+// half of it and Ipopt for the other half, on the objective stage 1 optimizes (with an ensemble its
+// robust objective over all K worlds), and how each motion fares on 50 fresh worlds and in MuJoCo.
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -9,6 +10,7 @@
 #include "cli/commands.hpp"
 #include "simplan/planner.hpp"
 #include "simplan/problem.hpp"
+#include "simplan/robustness_report.hpp"
 
 namespace simplan::cli {
 
@@ -18,13 +20,15 @@ int runBenchRefine(const BenchRefineArgs& args) {
   nlohmann::json all = nlohmann::json::array();
   // With --json, stdout carries the JSON alone, so that scripts read it whole; the table goes to stderr.
   FILE* table = args.json ? stderr : stdout;
-  std::fprintf(table, "%-18s %4s | %-24s | %-24s | %s\n", "problem", "seed", "stage 1 alone", "stage 1 + Ipopt", "improvement");
+  std::fprintf(table, "%-18s %4s | %-34s | %-34s | %s\n", "problem", "seed", "stage 1 alone", "stage 1 + Ipopt",
+               "improvement");
   for (const std::string& path : problems) {
     const Model model = loadRobot(robotPathOf(path), {});
     const Problem problem = readProblem(path, model);
     const MotionObjective objective(model, problem);
     const std::string name = std::filesystem::path(path).stem().string();
-    for (int seed = 1; seed <= args.seeds; ++seed) {
+    const bool ensemble = problem.robustness.scenarios > 1 && problem.robustness.perturbsAnything();
+    for (int seed = args.first_seed; seed < args.first_seed + args.seeds; ++seed) {
       PlanOptions o;
       o.search = searchOptionsOf(problem);
       o.search.seed = seed;
@@ -46,16 +50,45 @@ int runBenchRefine(const BenchRefineArgs& args) {
       o.refine_options.max_seconds = args.budget_seconds / 2;
       o.out_dir = (std::filesystem::path(out) / name / std::to_string(seed) / "two_stage").string();
       const PlanResult both = plan(objective, o);
-      const double gain = (alone.best.objective - both.best.objective) / alone.best.objective;
-      std::fprintf(table, "%-18s %4d | %10.4g %-13s | %10.4g %-13s | %+.1f%%  (%.0f s, %.0f s)\n", name.c_str(), seed,
-                  alone.best.objective, alone.best.feasible ? "feasible" : "infeasible", both.best.objective,
-                  both.best.feasible ? "feasible" : "infeasible", 100 * gain, alone.search.wall_seconds,
-                  both.search.wall_seconds + (both.stage2 ? both.stage2->wall_seconds : 0));
+      // Both motions on the same fresh worlds (a seed neither search used) and in MuJoCo.
+      RobustnessCheckOptions co;
+      co.run_seed = static_cast<unsigned long long>(seed);
+      co.scenarios = args.scenarios;
+      co.threads = args.threads;
+      co.mujoco = true;
+      RobustnessCheck check_alone, check_both;
+      if (ensemble) {
+        check_alone = checkRobustness(objective, alone.best_gene, co);
+        check_both = checkRobustness(objective, both.best_gene, co);
+      }
+      const auto cell = [&](const PlanResult& r, const RobustnessCheck& c) {
+        char buf[96];
+        if (ensemble)
+          std::snprintf(buf, sizeof buf, "%10.4g %-10s %3.0f%% %s", r.robust.f, r.robust.feasible ? "feasible" : "infeasible",
+                        100 * c.success_rate, c.mujoco_run && c.mujoco.reached ? "MuJoCo" : "-");
+        else
+          std::snprintf(buf, sizeof buf, "%10.4g %-10s", r.robust.f, r.robust.feasible ? "feasible" : "infeasible");
+        return std::string(buf);
+      };
+      const double gain = (alone.robust.f - both.robust.f) / alone.robust.f;
+      std::fprintf(table, "%-18s %4d | %-34s | %-34s | %+.1f%%  (%.0f s, %.0f s)\n", name.c_str(), seed,
+                   cell(alone, check_alone).c_str(), cell(both, check_both).c_str(), 100 * gain, alone.search.wall_seconds,
+                   both.search.wall_seconds + (both.stage2 ? both.stage2->wall_seconds : 0));
       std::fflush(table);
-      all.push_back({{"problem", name}, {"seed", seed}, {"stage1_objective", alone.best.objective},
-                     {"stage1_feasible", alone.best.feasible}, {"two_stage_objective", both.best.objective},
-                     {"two_stage_feasible", both.best.feasible}, {"half_stage1_objective", both.stage1_best.objective},
-                     {"improvement", gain}, {"budget_seconds", args.budget_seconds}});
+      nlohmann::json row = {{"problem", name}, {"seed", seed}, {"worlds", alone.worlds},
+                            {"stage1_objective", alone.robust.f}, {"stage1_feasible", alone.robust.feasible},
+                            {"two_stage_objective", both.robust.f}, {"two_stage_feasible", both.robust.feasible},
+                            {"half_stage1_objective", both.stage2 && !both.stage2->seeds.empty()
+                                                          ? both.stage2->seeds.front().score_before.f
+                                                          : both.robust.f},
+                            {"improvement", gain}, {"budget_seconds", args.budget_seconds}};
+      if (ensemble) {
+        row["stage1_success_rate"] = check_alone.success_rate;
+        row["two_stage_success_rate"] = check_both.success_rate;
+        row["stage1_mujoco_reached"] = check_alone.mujoco_run && check_alone.mujoco.reached;
+        row["two_stage_mujoco_reached"] = check_both.mujoco_run && check_both.mujoco.reached;
+      }
+      all.push_back(row);
     }
   }
   if (args.json) std::cout << all.dump(2) << "\n";

@@ -303,22 +303,31 @@ std::optional<Section> replay(const Report& r) {
 std::optional<Section> refine(const Report& r) {
   const json j = r.read("refine.json");
   if (j.is_null()) return std::nullopt;
-  std::string s = "| problem | seed | stage 1 alone | stage 1, first half | then Ipopt | two-stage against stage 1 alone |\n"
-                  "|---|---|---|---|---|---|\n";
+  std::string s = "| problem | seed | worlds | stage 1 alone | stage 1, first half | then Ipopt | two-stage against stage 1 "
+                  "alone | fresh worlds reached, stage 1 alone / two stages | MuJoCo, stage 1 alone / two stages |\n"
+                  "|---|---|---|---|---|---|---|---|---|\n";
   double budget = 0;
   auto obj = [](double f, bool feasible) { return g3(f) + (feasible ? " feasible" : " infeasible"); };
+  auto reached = [](const json& e, const char* key) {
+    return e.contains(key) ? std::string(e.value(key, false) ? "reached" : "not reached") : std::string("-");
+  };
   for (const auto& e : j) {
     budget = e.value("budget_seconds", 0.0);
+    const std::string rates = e.contains("stage1_success_rate")
+                                  ? fmt("%.0f%%", 100 * e.value("stage1_success_rate", NAN)) + " / " +
+                                        fmt("%.0f%%", 100 * e.value("two_stage_success_rate", NAN))
+                                  : "-";
     s += "| " + e.value("problem", "") + " | " + std::to_string(e.value("seed", 0)) + " | " +
-         obj(e.value("stage1_objective", NAN), e.value("stage1_feasible", false)) + " | " +
-         g3(e.value("half_stage1_objective", NAN)) + " | " +
+         std::to_string(e.value("worlds", 1)) + " | " + obj(e.value("stage1_objective", NAN), e.value("stage1_feasible", false)) +
+         " | " + g3(e.value("half_stage1_objective", NAN)) + " | " +
          obj(e.value("two_stage_objective", NAN), e.value("two_stage_feasible", false)) + " | " +
-         fmt("%+.1f%%", 100 * e.value("improvement", NAN)) + " |\n";
+         fmt("%+.1f%%", 100 * e.value("improvement", NAN)) + " | " + rates + " | " +
+         reached(e, "stage1_mujoco_reached") + " / " + reached(e, "two_stage_mujoco_reached") + " |\n";
   }
   s += "\nStage 1 alone for " + fmt("%.0f", budget) +
-       " s against stage 1 for half of it and Ipopt for the rest, same seed. Objectives and feasibility are the best "
-       "gene's on the nominal robot alone: stage 1 minimizes the ensemble's score and stage 2 the nominal smoothed "
-       "objective, so the two stages do not yet meet on one number.\n";
+       " s against stage 1 for half of it and Ipopt for the rest, same seed. Objectives and feasibility are what stage 1 "
+       "minimizes: with an ensemble its robust score over all its worlds, which stage 2 minimizes smoothed and is "
+       "judged on exactly. Fresh worlds: 50 drawn from a seed neither search used.\n";
   return Section{"refine", s + footer(r, {r.command("refine")})};
 }
 

@@ -163,9 +163,11 @@ int runRefine(const RefineArgs& args);
 
 struct BenchRefineArgs {
   std::vector<std::string> problems;  // default: the three knee problems
-  int seeds = 1;
+  int seeds = 1;                      // seeds first_seed .. first_seed + seeds - 1
+  int first_seed = 1;
   double budget_seconds = 120;        // per run: stage 1 alone, or half stage 1 and half Ipopt
   int threads = 0;
+  int scenarios = 50;                 // fresh worlds of the robustness check of both motions
   std::string out;
   bool json = false;
 };

@@ -223,9 +223,12 @@ int main(int argc, char** argv) {
   simplan::cli::BenchRefineArgs bref;
   auto* bref_cmd = bench_cmd->add_subcommand("refine", "stage 1 alone against stage 1 + Ipopt at the same wall budget");
   bref_cmd->add_option("--problem", bref.problems, "problem YAML (repeatable; default: the three knee problems)");
-  bref_cmd->add_option("--seeds", bref.seeds, "seeds 1..N")->check(CLI::PositiveNumber);
+  bref_cmd->add_option("--seeds", bref.seeds, "seeds 1..N (from --first-seed on)")->check(CLI::PositiveNumber);
+  bref_cmd->add_option("--first-seed", bref.first_seed, "the first seed")->check(CLI::PositiveNumber);
   bref_cmd->add_option("--budget-seconds", bref.budget_seconds, "wall budget per run")->check(CLI::PositiveNumber);
   bref_cmd->add_option("--threads", bref.threads, "worker threads (default: all cores)");
+  bref_cmd->add_option("--scenarios", bref.scenarios, "fresh worlds that check both motions (with an ensemble)")
+      ->check(CLI::PositiveNumber);
   bref_cmd->add_option("--out", bref.out, "folder for the runs' outputs");
   bref_cmd->add_flag("--json", bref.json, "print every run as JSON on stdout (the table goes to stderr)");
 
