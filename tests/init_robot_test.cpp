@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -181,7 +182,10 @@ TEST(InitRobot, EverySharedRobotGetsAnOverlayThatLoadsAndStands) {
     for (int k = 0; k < 5000; ++k) step(sim, d, stand);
     ASSERT_TRUE(d.q.allFinite());
     EXPECT_GT(centerOfMass(m, fk, d.q).z(), 0.9 * h0);
-    EXPECT_LT(d.v.norm(), 0.5) << "still moving after 5 s";
+    // At rest, as a problem's start must be: a leg's kd damps the body it carries, not only its own
+    // subtree (H1 swayed at 0.04 m/s after 5 s when it did).
+    std::printf("%s: root speed %.4f m/s after 5 s\n", r.name.c_str(), d.v.head<3>().norm());
+    EXPECT_LT(d.v.head<3>().norm(), kRestSpeed) << "still moving after 5 s";
     // Nor does it blow up when it falls onto whatever it meets first (dense mesh links included).
     EXPECT_FALSE(accuracy::simulate(accuracy::toppleScenario(m, 3.0), 1e-3).diverged);
   }

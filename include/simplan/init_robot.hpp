@@ -44,7 +44,9 @@ Feet findFeet(const Model& model, double tolerance = 0.01);
 // that part's centre of mass; for any other joint, its subtree's weight times the distance to the
 // subtree's centre of mass. I is the joint's diagonal of the joint-space
 // inertia at the zero posture (with the armature), f_min the lowest natural frequency allowed.
-//   kd = 2 zeta sqrt(kp I): critically damped at zeta = 1.
+//   kd = 2 zeta sqrt(kp (I + I_c)): critically damped at zeta = 1, where I_c, for a revolute leg
+// joint, is the part it carries (as above) taken as a point mass at that part's centre of mass,
+// m r^2 with r its distance from the joint axis; 0 for any other joint.
 // `factor` (a safety margin over gravity) covers the leg joints acting in series: with 3 joints in a
 // leg and both legs carrying the weight, a factor of 1.5 only just holds the robot up.
 // Armature: a joint whose URDF gives none (URDF has no field for it) gets `armature_per_30kg`
@@ -63,6 +65,7 @@ struct Gains {
   double kp = 0, kd = 0;
   double gravity_stiffness = 0;  // m g l [N m/rad]
   double inertia = 0;            // I [kg m^2], the armature included
+  double carried_inertia = 0;    // I_c [kg m^2]: what a leg joint swings standing, beside I
   double armature = 0;           // to add to the model's [kg m^2]
   bool on_leg = false;           // on a chain from the root to a foot
 };

@@ -118,7 +118,8 @@ std::string overlayText(const Model& m, const InitRobotArgs& args, const Guesses
 
   y << "\n# kp = max(" << num(g.gain_factor) << " m g l, I (2 pi 5 Hz)^2), kd = 2 sqrt(kp I) (critically damped):\n"
     << "# m g l is the gravity torque per radian the joint meets standing (a leg joint carries the robot\n"
-    << "# above it, any other joint its own subtree), I its joint-space inertia at the zero posture.\n"
+    << "# above it, any other joint its own subtree), I its joint-space inertia at the zero posture;\n"
+    << "# kd damps I and, on a leg, the inertia of the part it carries standing (m r^2, 'carried').\n"
     << "# armature: URDF has no field for it; 0.01 kg m^2 per 30 kg of robot stands in for a servo's\n"
     << "# reflected rotor inertia (a 1e-5 kg m^2 rotor geared 30:1) and keeps light links (hands) stable\n"
     << "# against contact sized for the robot's weight. Put your servos' own values.\n"
@@ -129,7 +130,8 @@ std::string overlayText(const Model& m, const InitRobotArgs& args, const Guesses
     y << "  " << (plainName(jt.name) ? jt.name : "\"" + jt.name + "\"") << ": {"
       << (G.armature > 0 ? "armature: " + num(G.armature) + ", " : std::string()) << "kp: " << num(G.kp, 4)
       << ", kd: " << num(G.kd, 3) << "}    # " << (G.on_leg ? "leg, " : "") << "m g l " << num(G.gravity_stiffness)
-      << ", I " << num(G.inertia) << (std::isfinite(jt.effort_limit) ? ", effort limit " + num(jt.effort_limit) : "")
+      << ", I " << num(G.inertia) << (G.carried_inertia > 0 ? ", carried " + num(G.carried_inertia) : std::string())
+      << (std::isfinite(jt.effort_limit) ? ", effort limit " + num(jt.effort_limit) : "")
       << "\n";
   }
 

@@ -213,7 +213,13 @@ std::vector<Gains> servoGains(const Model& model, const Feet& feet, const GainOp
     G.inertia = M(jt.v_index, jt.v_index) + G.armature;
     const double w = 2 * std::numbers::pi * o.min_frequency;
     G.kp = std::max(o.factor * G.gravity_stiffness, G.inertia * w * w);
-    G.kd = 2 * o.zeta * std::sqrt(G.kp * G.inertia);
+    // A standing leg's joint also swings the body it carries: damped for its own subtree alone, H1's
+    // stand still swayed after 8 s. The carried part as a point mass at its centre (a lower bound).
+    if (G.on_leg && jt.type != JointType::Prismatic) {
+      const Vec3 r = c - d.oMj[b].p, axis = d.oMj[b].R.col(2);
+      G.carried_inertia = m * (r - r.dot(axis) * axis).squaredNorm();
+    }
+    G.kd = 2 * o.zeta * std::sqrt(G.kp * (G.inertia + G.carried_inertia));
   }
   return out;
 }
