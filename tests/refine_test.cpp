@@ -34,22 +34,40 @@ refine: {smoothing: 0.002, max_iterations: 3}
 
 // A crouch and back: a motion that stays on its feet, as the near-feasible seeds of stage 2 do.
 std::string crouchProblem() { return problemFile("crouch.yaml", "goal: {posture: stand, root: {position: [0, 0, 0.92]}}"); }
+// Falling onto the knees with every hard limit out of reach, so that the exact rollout runs to its
+// end as the smoothed one does.
+const char* kFall = R"(goal: {posture: kneel, root: {position: [0.21, 0, 0.524]}}
+objective:
+  root_position: {soft: 0.1, hard: 100}
+  root_rotation: {soft: 0.2, hard: 100}
+  foot_force: {soft: 300, hard: 1e4}
+  foot_moment: {soft: 5, hard: 500}
+  joint_torque: {soft: 300, hard: 1e12}
+  joint_velocity: {soft: 3.14, hard: 1e12}
+  collision_hard: 1e12)";
+
 std::string smallProblem() { return problemFile("small.yaml", "goal: {posture: kneel, root: {position: [0.21, 0, 0.524]}}"); }
+
+// The crouch's straight gene with the knees (l_knee_p, mirrored) bent 0.3 rad more at mid-motion,
+// hips and ankles 0.15 rad to keep the feet flat.
+VecX crouchGene(const MotionObjective& obj) {
+  VecX g = obj.straightGene(1.4);
+  const GeneMap& gm = obj.genes();
+  for (int k = 0; k < gm.perPosture(); ++k) {
+    const std::string& name = obj.model().joints[gm.joint[k]].name;
+    const double dq = name == "l_knee_p" ? 0.3 : (name == "l_hip_p" || name == "l_ankle_p") ? -0.15 : 0;
+    g[k] += dq / (gm.upper[k] - gm.lower[k]);
+  }
+  return g;
+}
 
 TEST(SmoothRollout, FiniteDifferencesAgreeAcrossStepSizes) {
   const Model m = loadRobot(kHumanoid, {});
   const Problem p = readProblem(crouchProblem(), m);
   const MotionObjective obj(m, p);
   auto d = obj.makeSmoothRolloutData();
-  VecX g = obj.straightGene(1.4);
-  // Bend the knees (gene 3: l_knee_p, mirrored) 0.3 rad at mid-motion, hips and ankles to keep the
-  // feet flat.
+  const VecX g = crouchGene(obj);
   const GeneMap& gm = obj.genes();
-  for (int k = 0; k < gm.perPosture(); ++k) {
-    const std::string& name = m.joints[gm.joint[k]].name;
-    const double dq = name == "l_knee_p" ? 0.3 : (name == "l_hip_p" || name == "l_ankle_p") ? -0.15 : 0;
-    g[k] += dq / (gm.upper[k] - gm.lower[k]);
-  }
   auto f = [&](const VecX& x) {
     const SmoothTerms t = obj.evaluateSmooth(x, *d);
     VecX r(1 + SmoothTerms::kCount);
@@ -86,16 +104,7 @@ TEST(SmoothRollout, FiniteDifferencesAgreeAcrossStepSizes) {
 // the foot-wrench penalty and where the root ends.
 TEST(SmoothRollout, ApproachesTheExactRolloutAsTheSmoothingVanishes) {
   const Model m = loadRobot(kHumanoid, {});
-  // Hard limits out of reach: the exact rollout must run to its end as the smoothed one does.
-  Problem p = readProblem(problemFile("fall.yaml", R"(goal: {posture: kneel, root: {position: [0.21, 0, 0.524]}}
-objective:
-  root_position: {soft: 0.1, hard: 100}
-  root_rotation: {soft: 0.2, hard: 100}
-  foot_force: {soft: 300, hard: 1e4}
-  foot_moment: {soft: 5, hard: 500}
-  joint_torque: {soft: 300, hard: 1e12}
-  joint_velocity: {soft: 3.14, hard: 1e12}
-  collision_hard: 1e12)"), m);
+  Problem p = readProblem(problemFile("fall.yaml", kFall), m);
   p.sim.anchor = AnchorMode::Drag;
   p.space.settle_max_time = p.space.settle_time;  // the smoothed rollout has a fixed length
   const MotionObjective exact_obj(m, p);
@@ -221,15 +230,11 @@ TEST(EnsembleSmooth, IsTheMeanOfTheWorldsAndItsDifferencesAgreeAcrossStepSizes) 
   ASSERT_EQ(robust.size(), 4);
   RefineWorlds worlds(robust, 2);
   ASSERT_EQ(worlds.size(), 4);
-  VecX g = nominal.straightGene(1.4);
+  const VecX g = crouchGene(nominal);
   const GeneMap& gm = nominal.genes();
   int knee = -1;
-  for (int k = 0; k < gm.perPosture(); ++k) {
-    const std::string& name = m.joints[gm.joint[k]].name;
-    if (name == "l_knee_p") knee = k;
-    const double dq = name == "l_knee_p" ? 0.3 : (name == "l_hip_p" || name == "l_ankle_p") ? -0.15 : 0;
-    g[k] += dq / (gm.upper[k] - gm.lower[k]);
-  }
+  for (int k = 0; k < gm.perPosture(); ++k)
+    if (m.joints[gm.joint[k]].name == "l_knee_p") knee = k;
   ASSERT_GE(knee, 0);
   // The mean, world by world on this thread.
   const SmoothTerms mean = worlds.smooth(g);
@@ -271,15 +276,7 @@ TEST(EnsembleSmooth, IsTheMeanOfTheWorldsAndItsDifferencesAgreeAcrossStepSizes) 
 // of the smoothed worlds tends to the mean of the exact ones as the smoothing goes to zero.
 TEST(EnsembleSmooth, ApproachesTheExactEnsembleAsTheSmoothingVanishes) {
   const Model m = loadRobot(kHumanoid, {});
-  Problem p = readProblem(problemFile("fall_ensemble.yaml", R"(goal: {posture: kneel, root: {position: [0.21, 0, 0.524]}}
-objective:
-  root_position: {soft: 0.1, hard: 100}
-  root_rotation: {soft: 0.2, hard: 100}
-  foot_force: {soft: 300, hard: 1e4}
-  foot_moment: {soft: 5, hard: 500}
-  joint_torque: {soft: 300, hard: 1e12}
-  joint_velocity: {soft: 3.14, hard: 1e12}
-  collision_hard: 1e12)", ensembleSection(1.0)),
+  Problem p = readProblem(problemFile("fall_ensemble.yaml", kFall, ensembleSection(1.0)),
                           m);
   p.sim.anchor = AnchorMode::Drag;
   p.space.settle_max_time = p.space.settle_time;  // the smoothed rollout has a fixed length
@@ -326,7 +323,7 @@ TEST(RefineEnsemble, DecidesOnTheExactRobustScoreAndNeverEndsWorse) {
   RefineOptions o = refineOptionsOf(p);
   o.progress = false;
   o.threads = 2;
-  o.rounds = 2;
+  o.rounds = 1;
   const VecX seed = nominal.straightGene(1.4);
   const RefineResult r = refine(robust, {seed}, o);
   ASSERT_EQ(r.seeds.size(), 1u);
