@@ -27,9 +27,6 @@ struct RefineOptions {
   double trust_region = 0.01;  // initial box half-width around each seed, in the unit gene box
   double trust_region_max = 0.08;  // an accepted round doubles the box, up to this
   int rounds = 40;             // Ipopt solves per seed (each in the trust region of the current gene)
-  // With an ensemble, each round's NLP averages only the worlds in which the current gene completes
-  // (docs/refine.md, "On the robust objective"); the exact score always takes them all.
-  bool completed_worlds_only = false;
   // Wall budget of the whole call, 0: none. The seeds are refined in order, each with all the time
   // left (and at most nlp.max_seconds), so the time a seed does not use (its trust region shrank
   // below the difference stencil, or its rounds ran out) goes to the next; the first always runs.
@@ -52,12 +49,9 @@ class RefineWorlds {
     Evaluation score;
     std::vector<RolloutTerms> worlds;
   };
-  // The worlds whose smoothed terms the mean takes (default, and when empty: all).
-  void setSmoothWorlds(std::vector<int> worlds);
-  const std::vector<int>& smoothWorlds() const { return smooth_worlds_; }
-  // One parallel batch: for each of smooth_genes the mean over the smoothed worlds of its smoothed
-  // terms, and for each of exact_genes its exact score in every world. Every rollout is a task of its
-  // own, so a stencil of 2n genes in K worlds keeps every thread busy.
+  // One parallel batch: for each of smooth_genes the mean over the worlds of its smoothed terms, and
+  // for each of exact_genes its exact score. Every rollout is a task of its own, so a stencil of 2n
+  // genes in K worlds keeps every thread busy.
   void evaluate(const std::vector<VecX>& smooth_genes, std::vector<SmoothTerms>& smooth,
                 const std::vector<VecX>& exact_genes, std::vector<Exact>& exact);
   SmoothTerms smooth(const VecX& gene);
@@ -66,7 +60,6 @@ class RefineWorlds {
  private:
   std::vector<const MotionObjective*> worlds_;
   const RobustnessSettings* settings_ = nullptr;  // null: one world, scored as itself
-  std::vector<int> smooth_worlds_;
   ThreadPool pool_;
   std::vector<std::vector<std::unique_ptr<SimData>>> smooth_data_, exact_data_;  // [worker][world]
   void makeData();
@@ -77,7 +70,6 @@ SmoothTerms meanSmoothTerms(const std::vector<SmoothTerms>& worlds);
 
 struct RefineRound {
   double radius = 0;
-  int worlds = 1;  // the worlds the round's NLP averaged: those in which the current gene completes
   std::string status;
   int iterations = 0;
   long rollouts = 0;
@@ -94,7 +86,7 @@ struct SeedRefinement {
   Evaluation score_before, score_after;    // the exact score stage 2 decides on (RefineWorlds::Exact)
   RolloutTerms exact_before, exact_after;  // world 0's exact rollout
   std::vector<RolloutTerms> worlds_after;  // every world's exact rollout of gene_after
-  SmoothTerms smooth_before, smooth_after; // the mean over every world
+  SmoothTerms smooth_before, smooth_after; // the mean over the worlds
   NlpSummary nlp;                          // the last Ipopt solve
   std::vector<RefineRound> rounds;
   int iterations = 0;                      // over all rounds

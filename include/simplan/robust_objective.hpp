@@ -60,6 +60,8 @@ class RobustObjective {
 // A gene's robust score and feasibility from its objectives in all K worlds and how many of them
 // were feasible (rollouts = K).
 Evaluation combineWorlds(const RobustnessSettings& settings, int K, const std::vector<double>& f, int feasible);
+// The same from every world's rollout (K = worlds.size()).
+Evaluation combineWorlds(const RobustnessSettings& settings, const std::vector<RolloutTerms>& worlds);
 
 // The worlds scored at each level of the curriculum (RobustnessSettings::curriculum) of K worlds:
 // 1, 2, 4, ... below K, then K; {K} without a curriculum.

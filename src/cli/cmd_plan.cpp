@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "cli/commands.hpp"
@@ -101,15 +102,14 @@ int runPlan(const PlanArgs& args) {
   if (r.search.first_feasible_rollouts >= 0)
     std::cout << "first feasible motion after " << r.search.first_feasible_rollouts << " rollouts, "
               << r.search.first_feasible_seconds << " s\n";
-  if (r.stage2 && r.worlds > 1)
-    std::cout << "stage 2 (Ipopt on " << r.stage2->seeds.size() << " genes over " << r.worlds
-              << " worlds): robust objective of stage 1's best " << r.stage2->seeds.front().score_before.f << " -> "
-              << r.robust.f << " (" << (r.robust.feasible ? "feasible" : "infeasible") << "), " << r.stage2->rollouts
-              << " rollouts in " << r.stage2->wall_seconds << " s\n";
-  else if (r.stage2)
-    std::cout << "stage 2 (Ipopt on " << r.stage2->seeds.size() << " genes): stage-1 best " << r.stage1_best.objective
-              << " -> " << r.best.objective << " (" << (r.best.feasible ? "feasible" : "infeasible") << "), "
-              << r.stage2->rollouts << " rollouts in " << r.stage2->wall_seconds << " s\n";
+  // r.robust is the score stage 2 decided on: over the worlds, or with one world its own objective.
+  if (r.stage2)
+    std::cout << "stage 2 (Ipopt on " << r.stage2->seeds.size() << " genes"
+              << (r.worlds > 1 ? " over " + std::to_string(r.worlds) + " worlds): robust objective of stage 1's best "
+                               : std::string("): stage-1 best "))
+              << r.stage2->seeds.front().score_before.f << " -> " << r.robust.f << " ("
+              << (r.robust.feasible ? "feasible" : "infeasible") << "), " << r.stage2->rollouts << " rollouts in "
+              << r.stage2->wall_seconds << " s\n";
   std::cout << "wrote " << args.out << "/result.json, history.csv, best_trajectory.csv\n";
   writeRunExtras(args.out, !args.no_pictures, args.quiet);
   if (!args.no_robustness && problem.robustness.perturbsAnything()) {

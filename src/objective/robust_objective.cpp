@@ -91,6 +91,16 @@ Evaluation combineWorlds(const RobustnessSettings& st, int K, const std::vector<
   return e;
 }
 
+Evaluation combineWorlds(const RobustnessSettings& st, const std::vector<RolloutTerms>& worlds) {
+  std::vector<double> f;
+  int feasible = 0;
+  for (const RolloutTerms& t : worlds) {
+    f.push_back(t.objective);
+    feasible += t.feasible ? 1 : 0;
+  }
+  return combineWorlds(st, static_cast<int>(worlds.size()), f, feasible);
+}
+
 std::vector<int> curriculumWorlds(const RobustnessSettings& st, int K) {
   std::vector<int> worlds;
   if (st.curriculum)

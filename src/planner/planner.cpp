@@ -104,7 +104,7 @@ json stage2Json(const RefineResult& r) {
   for (const auto& s : r.seeds) {
     json rounds = json::array();
     for (const RefineRound& rr : s.rounds)
-      rounds.push_back({{"radius", rr.radius}, {"worlds", rr.worlds}, {"ipopt_status", rr.status}, {"iterations", rr.iterations},
+      rounds.push_back({{"radius", rr.radius}, {"ipopt_status", rr.status}, {"iterations", rr.iterations},
                         {"rollouts", rr.rollouts}, {"smoothed_before", rr.smooth_before},
                         {"smoothed_after", std::isfinite(rr.smooth_after) ? json(rr.smooth_after) : json()}, {"exact_final", rr.exact_final},
                         {"exact_after", rr.exact_after}, {"from_iterate", rr.from_iterate}, {"accepted", rr.accepted}});
@@ -353,19 +353,9 @@ PlanResult plan(const MotionObjective& obj, const PlanOptions& options) {
   // The nominal world with the problem's own limits (the ensemble's world 0 may have a goal margin).
   result.best = obj.evaluate(result.best_gene, *obj.makeRolloutData());
   result.stage1_best = result.best;
-  // A gene in every world (on this thread, with worker 0's data), and its robust score from them.
-  const auto inEveryWorld = [&](const VecX& gene, std::vector<RolloutTerms>& terms) {
-    terms.clear();
-    std::vector<double> f;
-    int feasible = 0;
-    for (int k = 0; k < robust.size(); ++k) {
-      terms.push_back(rollouts.evaluate(gene, k));
-      f.push_back(terms.back().objective);
-      feasible += terms.back().feasible ? 1 : 0;
-    }
-    return combineWorlds(robust.settings(), robust.size(), f, feasible);
-  };
-  result.robust = inEveryWorld(result.best_gene, result.world_terms);
+  // The best gene in every world (on this thread, with worker 0's data), and its robust score.
+  for (int k = 0; k < robust.size(); ++k) result.world_terms.push_back(rollouts.evaluate(result.best_gene, k));
+  result.robust = combineWorlds(robust.settings(), result.world_terms);
 
   if (options.refine) {
     std::vector<VecX> seeds;
@@ -429,13 +419,24 @@ PlanResult plan(const MotionObjective& obj, const PlanOptions& options) {
   return result;
 }
 
-std::vector<VecX> eliteGenesOf(const std::string& run_dir, int count) {
-  const std::string path = (std::filesystem::path(run_dir) / "result.json").string();
+namespace {
+
+std::string resultPath(const std::string& run_dir) { return (std::filesystem::path(run_dir) / "result.json").string(); }
+
+json readResult(const std::string& run_dir) {
+  const std::string path = resultPath(run_dir);
   std::ifstream in(path);
   if (!in) throw Error(path, 0, "", "cannot open file (is this a planning run's folder?)");
+  try {
+    return json::parse(in);
+  } catch (const json::exception& e) {
+    throw Error(path, 0, "", std::string("not a planning result: ") + e.what());
+  }
+}
+
+std::vector<VecX> eliteGenes(const json& j, const std::string& path, int count) {
   std::vector<VecX> genes;
   try {
-    const json j = json::parse(in);
     if (j.contains("elite"))
       for (const auto& e : j.at("elite")) {
         if (static_cast<int>(genes.size()) >= count) break;
@@ -452,22 +453,29 @@ std::vector<VecX> eliteGenesOf(const std::string& run_dir, int count) {
   return genes;
 }
 
+}  // namespace
+
+std::vector<VecX> eliteGenesOf(const std::string& run_dir, int count) {
+  return eliteGenes(readResult(run_dir), resultPath(run_dir), count);
+}
+
 RefineResult refineRun(const MotionObjective& obj, const std::string& run_dir, const std::string& out_dir, int seeds,
                        const RefineOptions& options) {
-  const std::vector<VecX> genes = eliteGenesOf(run_dir, seeds);
+  const std::string path = resultPath(run_dir);
+  const json run = readResult(run_dir);
+  const std::vector<VecX> genes = eliteGenes(run, path, seeds);
   for (const VecX& g : genes)
     if (g.size() != obj.dim())
-      throw Error((std::filesystem::path(run_dir) / "result.json").string(), 0, "gene",
+      throw Error(path, 0, "gene",
                   "has " + std::to_string(g.size()) + " values but the problem has " + std::to_string(obj.dim()) +
                       " genes: the run was made for another problem");
   // The run's own ensemble (its search seed draws it), so that stage 2 continues on the objective
   // stage 1 optimized.
   unsigned long long search_seed = obj.problem().search.seed;
-  {
-    const std::string path = (std::filesystem::path(run_dir) / "result.json").string();
-    std::ifstream in(path);
-    const json j = json::parse(in, nullptr, false);
-    if (j.is_object() && j.contains("seed") && j.at("seed").is_number_unsigned()) search_seed = j.at("seed").get<unsigned long long>();
+  try {
+    if (run.contains("seed")) search_seed = run.at("seed").get<unsigned long long>();
+  } catch (const json::exception& e) {
+    throw Error(path, 0, "seed", std::string("not a planning result: ") + e.what());
   }
   const RobustObjective robust(obj, ensembleSeed(obj.problem(), search_seed));
   const RefineResult r = robust.size() > 1 ? refine(robust, genes, options) : refine(obj, genes, options);

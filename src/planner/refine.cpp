@@ -33,14 +33,7 @@ RefineWorlds::RefineWorlds(const RobustObjective& ensemble, int threads) : pool_
   makeData();
 }
 
-void RefineWorlds::setSmoothWorlds(std::vector<int> worlds) {
-  if (worlds.empty())
-    for (int k = 0; k < size(); ++k) worlds.push_back(k);
-  smooth_worlds_ = std::move(worlds);
-}
-
 void RefineWorlds::makeData() {
-  setSmoothWorlds({});
   smooth_data_.resize(pool_.size());
   exact_data_.resize(pool_.size());
   // Each worker allocates its own (thread_pool.hpp says why).
@@ -73,39 +66,22 @@ SmoothTerms meanSmoothTerms(const std::vector<SmoothTerms>& worlds) {
 
 void RefineWorlds::evaluate(const std::vector<VecX>& smooth_genes, std::vector<SmoothTerms>& smooth,
                             const std::vector<VecX>& exact_genes, std::vector<Exact>& exact) {
-  const int K = size(), A = static_cast<int>(smooth_worlds_.size());
-  const int ns = static_cast<int>(smooth_genes.size()), ne = static_cast<int>(exact_genes.size());
-  std::vector<SmoothTerms> s(static_cast<size_t>(ns) * A);
+  const int K = size(), ns = static_cast<int>(smooth_genes.size()), ne = static_cast<int>(exact_genes.size());
+  std::vector<SmoothTerms> s(static_cast<size_t>(ns) * K);
   exact.assign(ne, Exact{});
   for (Exact& e : exact) e.worlds.resize(K);
-  // Smoothed tasks first (gene i / A, world smooth_worlds_[i % A]), then exact ones. Each writes its
-  // own slot, and the means below sum them in a fixed order, so the result does not depend on the
-  // thread count.
-  pool_.parallelFor(ns * A + ne * K, [&](int i, int w) {
-    if (i < ns * A) {
-      const int k = smooth_worlds_[i % A];
-      s[i] = worlds_[k]->evaluateSmooth(smooth_genes[i / A], *smooth_data_[w][k]);
-      return;
-    }
-    const int j = i - ns * A, k = j % K;
-    exact[j / K].worlds[k] = worlds_[k]->evaluate(exact_genes[j / K], *exact_data_[w][k]);
+  // Task i: smoothed (gene i / K, world i % K), then exact ones. Each writes its own slot, and the
+  // means below sum them in a fixed order, so the result does not depend on the thread count.
+  pool_.parallelFor((ns + ne) * K, [&](int i, int w) {
+    const int k = i % K;
+    if (i < ns * K) s[i] = worlds_[k]->evaluateSmooth(smooth_genes[i / K], *smooth_data_[w][k]);
+    else exact[(i - ns * K) / K].worlds[k] = worlds_[k]->evaluate(exact_genes[(i - ns * K) / K], *exact_data_[w][k]);
   });
   smooth.resize(ns);
   for (int g = 0; g < ns; ++g)
-    smooth[g] = meanSmoothTerms(std::vector<SmoothTerms>(s.begin() + g * A, s.begin() + (g + 1) * A));
-  for (Exact& e : exact) {
-    if (!settings_) {
-      e.score = Evaluation{e.worlds[0].objective, e.worlds[0].feasible, 1};
-      continue;
-    }
-    std::vector<double> f;
-    int feasible = 0;
-    for (const RolloutTerms& t : e.worlds) {
-      f.push_back(t.objective);
-      feasible += t.feasible ? 1 : 0;
-    }
-    e.score = combineWorlds(*settings_, K, f, feasible);
-  }
+    smooth[g] = meanSmoothTerms(std::vector<SmoothTerms>(s.begin() + g * K, s.begin() + (g + 1) * K));
+  for (Exact& e : exact)
+    e.score = settings_ ? combineWorlds(*settings_, e.worlds) : Evaluation{e.worlds[0].objective, e.worlds[0].feasible, 1};
 }
 
 SmoothTerms RefineWorlds::smooth(const VecX& gene) {
@@ -155,7 +131,6 @@ RefineResult refine(RefineWorlds& worlds, const std::vector<VecX>& seeds, const 
     {
       std::vector<SmoothTerms> s;
       std::vector<RefineWorlds::Exact> e;
-      worlds.setSmoothWorlds({});
       worlds.evaluate({seeds[k]}, s, {seeds[k]}, e);
       sr.smooth_before = sr.smooth_after = s[0];
       sr.score_before = sr.score_after = e[0].score;
@@ -179,17 +154,8 @@ RefineResult refine(RefineWorlds& worlds, const std::vector<VecX>& seeds, const 
       const VecX hi = (center.array() + radius).min(1.0).matrix();
       const VecX span = (hi - lo).cwiseMax(1e-12);
       const auto toGene = [&](const VecX& y) -> VecX { return lo + y.cwiseProduct(span); };
-      // The NLP averages the worlds in which the current gene completes (all, when it completes in
-      // none or the option is off): where it stops at a hard limit, the robot has fallen, the
-      // smoothed rollout's end hardly depends on the gene, and its differences are noise.
-      std::vector<int> active;
-      if (o.completed_worlds_only)
-        for (int w = 0; w < K; ++w)
-          if (sr.worlds_after[w].completed) active.push_back(w);
-      worlds.setSmoothWorlds(active);
-      const SmoothTerms center_smooth = worlds.smooth(center);
-      const VecX g_allow = center_smooth.g.cwiseMax(0.0);
-      long round_rollouts = static_cast<long>(worlds.smoothWorlds().size());
+      const VecX g_allow = sr.smooth_after.g.cwiseMax(0.0);
+      long round_rollouts = 0;
       // A single point is one of Ipopt's iterates or line-search trials (a stencil comes as 2n): its
       // exact rollout runs beside the smoothed one, on a thread that would otherwise wait, and the
       // round's candidate is the best exact point Ipopt visited, not only its last. The smoothed
@@ -210,7 +176,7 @@ RefineResult refine(RefineWorlds& worlds, const std::vector<VecX>& seeds, const 
           out[i][0] = s[i].objective;
           out[i].tail(SmoothTerms::kCount) = s[i].g - g_allow;
         }
-        round_rollouts += static_cast<long>(n * worlds.smoothWorlds().size() + probe.size() * K);
+        round_rollouts += static_cast<long>(n + probe.size()) * K;
         if (n == 1 && probe[0].score.f < probe_best_terms.score.f) {
           probe_best = genes[0];
           probe_best_terms = probe[0];
@@ -225,8 +191,7 @@ RefineResult refine(RefineWorlds& worlds, const std::vector<VecX>& seeds, const 
       rr.radius = radius;
       rr.status = sr.nlp.status;
       rr.iterations = sr.nlp.iterations;
-      rr.worlds = static_cast<int>(worlds.smoothWorlds().size());
-      rr.smooth_before = center_smooth.objective;
+      rr.smooth_before = sr.smooth_after.objective;
       RefineWorlds::Exact t = worlds.exact(sr.nlp.x);
       round_rollouts += K;
       rr.exact_final = t.score.f;
@@ -245,8 +210,9 @@ RefineResult refine(RefineWorlds& worlds, const std::vector<VecX>& seeds, const 
         sr.score_after = t.score;
         sr.exact_after = t.worlds[0];
         sr.worlds_after = t.worlds;
-        rr.smooth_after = worlds.smooth(sr.gene_after).objective;
-        rr.rollouts += rr.worlds;
+        sr.smooth_after = worlds.smooth(sr.gene_after);
+        rr.smooth_after = sr.smooth_after.objective;
+        rr.rollouts += K;
       } else {
         radius /= 2;
         rr.smooth_after = std::numeric_limits<double>::quiet_NaN();
@@ -255,22 +221,14 @@ RefineResult refine(RefineWorlds& worlds, const std::vector<VecX>& seeds, const 
       sr.rollouts += rr.rollouts;
       result.rollouts += rr.rollouts;
       if (o.progress)
-        std::fprintf(stderr, "refine seed %zu/%zu round %d (radius %.3g%s): %s after %d iterations, %ld rollouts; "
+        std::fprintf(stderr, "refine seed %zu/%zu round %d (radius %.3g): %s after %d iterations, %ld rollouts; "
                      "exact %s %.4g -> %.4g (%s)\n",
-                     k + 1, seeds.size(), round + 1, rr.radius,
-                     K > 1 ? (", NLP over " + std::to_string(rr.worlds) + " worlds").c_str() : "", rr.status.c_str(),
-                     rr.iterations, rr.rollouts,
+                     k + 1, seeds.size(), round + 1, rr.radius, rr.status.c_str(), rr.iterations, rr.rollouts,
                      K > 1 ? ("robust objective over " + std::to_string(K) + " worlds").c_str() : "objective",
                      sr.score_before.f, t.score.f, rr.accepted ? "accepted" : "rejected");
       sr.rounds.push_back(rr);
     }
     sr.accepted = sr.score_after.f < sr.score_before.f;
-    if (sr.accepted) {
-      worlds.setSmoothWorlds({});
-      sr.smooth_after = worlds.smooth(sr.gene_after);
-      sr.rollouts += K;
-      result.rollouts += K;
-    }
     sr.seconds = since(seed_t0);
     // gene_after, score_after and worlds_after are the seed's when nothing was accepted.
     if (result.best < 0 || sr.score_after.f < result.best_score.f) {
