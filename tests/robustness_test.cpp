@@ -134,6 +134,85 @@ parameters:
   EXPECT_DOUBLE_EQ(p.robustness.perturbations[1].upper, 1.14);
 }
 
+// The loop of problems/sim_to_real: the fitted overlay (identify --robot-out) already carries the
+// fitted values, so the fit's ranges are centred on it instead of applying the values twice.
+TEST(RobustnessSettings, RangesFromAFitAreCentredOnTheFittedOverlayThatCarriesThem) {
+  const fs::path dir = tempDir("identified_fitted");
+  const Model m = loadRobot(kHumanoid, {});
+  std::ofstream(dir / "values.yaml") << "joint_groups: {legs: ['*_knee_p']}\nlink_groups: {trunk: [pelvis, chest]}\n"
+                                        "parameters: {kp_scale.legs: 1.1, mass_scale.trunk: 1.2, "
+                                        "contact.default.kp: 3.0e4, joint_offset.l_knee_p: 0.02}\n";
+  VecX x;
+  const ParameterSet set = readTrueParameters((dir / "values.yaml").string(), m, x);
+  writeFittedOverlay((dir / "fitted.yaml").string(), m, set, x);
+  std::ofstream(dir / "identified.yaml") << R"(parameters:
+  kp_scale.legs: {value: 1.1, std: 0.011}
+  mass_scale.trunk: {value: 1.2, std: 0.06}
+  contact.default.kp: {value: 3.0e4, std: 1000}
+  joint_offset.l_knee_p: {value: 0.02, std: 0.001}
+)";
+  const std::string section =
+      "robustness: {scenarios: 3, joint_groups: {legs: ['*_knee_p']}, link_groups: {trunk: [pelvis, chest]}, "
+      "perturb: {kp_scale.legs: {range: [0.85, 1.15]}, contact.*.mu: {scale: [0.7, 1.3]}}, "
+      "from_identification: identified.yaml}\n";
+  const auto range = [](const RobustnessSettings& st, const std::string& name) {
+    for (const Perturbation& p : st.perturbations)
+      if (p.name == name) return std::make_pair(p.lower, p.upper);
+    ADD_FAILURE() << name << " is not perturbed";
+    return std::make_pair(0.0, 0.0);
+  };
+  const auto near = [](std::pair<double, double> got, double lo, double hi) {
+    EXPECT_NEAR(got.first, lo, 1e-12);
+    EXPECT_NEAR(got.second, hi, 1e-12);
+  };
+  // On the robot the fit started from, the ranges are the fitted values +- 2 std ...
+  const std::string on_source = problemWith(dir, section, "source.yaml");
+  const Problem a = readProblem(on_source, m);
+  near(range(a.robustness, "kp_scale.legs"), 1.078, 1.122);  // the fit's range replaced the problem's
+  near(range(a.robustness, "mass_scale.trunk"), 1.08, 1.32);
+  near(range(a.robustness, "contact.default.kp"), 2.8e4, 3.2e4);
+  near(range(a.robustness, "joint_offset.l_knee_p"), 0.018, 0.022);
+  range(a.robustness, "contact.knees.mu");  // what the fit did not touch stays the problem's
+  // ... and on the fitted overlay, the same spreads about the model as it is.
+  const Model fitted = loadRobot((dir / "fitted.yaml").string(), {});
+  ASSERT_EQ(fitted.fitted_parameters.size(), 4u);
+  const Problem b = readProblem(on_source, fitted);
+  near(range(b.robustness, "kp_scale.legs"), 1 - 0.022 / 1.1, 1 + 0.022 / 1.1);
+  near(range(b.robustness, "mass_scale.trunk"), 0.9, 1.1);
+  near(range(b.robustness, "contact.default.kp"), 2.8e4, 3.2e4);
+  near(range(b.robustness, "joint_offset.l_knee_p"), -0.002, 0.002);
+  EXPECT_EQ(a.robustness.perturbations.size(), b.robustness.perturbations.size());
+}
+
+// An overlay's encoder offset (a fitted robot's calibration) is the same servo law as a scenario's
+// joint_offset: the same start state, bit for bit, and a knee that holds q_d - offset.
+TEST(RolloutConditions, AnOverlaysEncoderOffsetActsAsTheScenariosOffset) {
+  const fs::path dir = tempDir("encoder_offset");
+  const Model m = loadRobot(kHumanoid, {});
+  std::ofstream(dir / "values.yaml") << "parameters: {joint_offset.l_knee_p: 0.02}\n";
+  VecX x;
+  const ParameterSet set = readTrueParameters((dir / "values.yaml").string(), m, x);
+  writeFittedOverlay((dir / "offset.yaml").string(), m, set, x, false);
+  const Model with_offset = loadRobot((dir / "offset.yaml").string(), {});
+  const int knee = m.jointIndex("l_knee_p");
+  EXPECT_EQ(with_offset.joints[knee].encoder_offset, 0.02);
+  EXPECT_TRUE(with_offset.fitted_parameters.empty());
+  const std::string path = problemWith(dir, "");
+  const Problem p = readProblem(path, m), p_off = readProblem(path, with_offset);
+  RolloutConditions c;
+  c.joint_offset = VecX::Zero(m.nj());
+  c.joint_offset[knee] = 0.02;
+  const MotionObjective plain(m, p), overlay(with_offset, p_off), scenario(m, p, c);
+  EXPECT_EQ(overlay.startQ(), scenario.startQ());
+  EXPECT_EQ(overlay.startV(), scenario.startV());
+  const double q_plain = plain.startQ()[m.joints[knee].q_index], q_off = overlay.startQ()[m.joints[knee].q_index];
+  EXPECT_NEAR(q_plain - q_off, 0.02, 0.004);
+  const VecX gene = plain.straightGene(1.2);
+  auto d1 = overlay.makeRolloutData();
+  auto d2 = scenario.makeRolloutData();
+  EXPECT_EQ(overlay.evaluate(gene, *d1).objective, scenario.evaluate(gene, *d2).objective);
+}
+
 TEST(Scenarios, NominalFirstDrawsInRangeAndIndependentOfTheCount) {
   const fs::path dir = tempDir("draw");
   const Model m = loadRobot(kHumanoid, {});

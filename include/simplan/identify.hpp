@@ -272,10 +272,14 @@ StdCheck checkStandardDeviations(const std::vector<std::string>& names, const st
 void writeIdentified(const std::string& path, const IdentifySummary& s, const std::vector<std::string>& logs,
                      const std::vector<std::optional<double>>* truth = nullptr);
 
-// An overlay for the fitted model: the source overlay with contact values, gains and link inertials
-// (overlay `inertial`) replaced. Joint offsets and sensor biases are not written (they calibrate the
-// robot's sensors, not the model).
-void writeFittedOverlay(const std::string& path, const Model& model, const ParameterSet& set, const VecX& x);
+// An overlay for the model with x applied: the source overlay with contact values, gains, link
+// inertials (overlay `inertial`) and encoder offsets (the joints' `encoder_offset`) replaced. Sensor
+// biases are not written (they belong to a log's sensors, not to the robot). With `fitted`, the
+// overlay's `fitted:` map names every value it carries (Model::fitted_parameters), so that a
+// robustness section's from_identification centres its ranges on it; without, it is a robot of its
+// own (simplan apply-params: a hidden "real" robot).
+void writeFittedOverlay(const std::string& path, const Model& model, const ParameterSet& set, const VecX& x,
+                        bool fitted = true);
 
 // A synthetic experiment: `targets` (rows x nj, commanded, encoder frame) at `sample_period` on
 // the robot with the hidden values applied, started from start_joints placed on the ground (root

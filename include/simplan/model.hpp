@@ -38,6 +38,10 @@ struct Joint {
   double armature = 0;  // reflected rotor inertia added to the joint's diagonal of M
   double damping = 0;   // viscous friction: tau_damping = -damping * qdot
   double kp = 0, kd = 0;  // position-control gains
+  // Encoder reading minus true angle, as the robot's calibration knows it: the servo closes its loop
+  // on q + encoder_offset, so a joint holds q_d - encoder_offset. A fitted overlay (simplan identify
+  // --robot-out) carries the fitted offsets here, so that a plan on it compensates them.
+  double encoder_offset = 0;
   // URDF <mimic>: kept as an independent DoF in the dynamics (as MuJoCo does); controllers set its
   // target to multiplier * target(mimic_of) + offset.
   int mimic_of = -1;
@@ -130,6 +134,10 @@ struct Model {
   std::string name;
   std::string urdf_path;
   std::string overlay_path;  // empty when none was used
+  // Identification parameters whose fitted values this overlay already carries (its `fitted:` map,
+  // written by simplan identify --robot-out), by name: a robustness section that takes its ranges
+  // from that fit centres them on this model instead of applying the values a second time.
+  std::vector<std::pair<std::string, double>> fitted_parameters;
 
   bool floating_base = true;
   int nq = 0, nv = 0;

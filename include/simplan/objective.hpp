@@ -83,8 +83,8 @@ struct SmoothTerms {
 // What makes one rollout of a problem differ from its nominal rollout without a change of model: the
 // conditions of a robust scenario (robustness.hpp). The default is the nominal rollout.
 struct RolloutConditions {
-  // (nj, or empty for none) encoder offsets: a servo closes its loop on q + offset, so the joint
-  // holds q_d - offset, in the start hold as in the motion.
+  // (nj, or empty for the model's own Joint::encoder_offset) encoder offsets, in all: a servo closes
+  // its loop on q + offset, so the joint holds q_d - offset, in the start hold as in the motion.
   VecX joint_offset;
   int latency_steps = 0;             // the targets reach the servos this many steps late
   bool carry_start_anchors = false;  // the start hold's friction anchors carry into the motion

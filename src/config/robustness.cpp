@@ -88,8 +88,11 @@ void readDistribution(const YamlReader& r, const YAML::Node& n, const std::strin
 }
 
 // identified.yaml's estimates as uniform ranges of +- sigmas standard deviations about the fitted value.
-void readIdentified(const YamlReader& r, const YAML::Node& at, const std::string& path, double sigmas, const Model& m,
-                    RobustnessSettings& out) {
+// When the robot is the fitted overlay (its `fitted:` map carries the value), the value is already
+// in the model, so the range is centred on the model as it is: a scale 1 +- sigmas std / value, an
+// offset 0 +- sigmas std, a contact value its own +- sigmas std. A quantity that the problem perturbs
+// as well takes the fit's range: the fit knows this robot better than everyday model error does.
+void readIdentified(const std::string& path, double sigmas, const Model& m, RobustnessSettings& out) {
   const YamlReader id(path);
   const YAML::Node& params = id.root()["parameters"];
   if (!params || !params.IsMap()) id.fail(id.root(), "parameters", "missing: not an identified.yaml of simplan identify");
@@ -100,21 +103,36 @@ void readIdentified(const YamlReader& r, const YAML::Node& at, const std::string
     if (!kv.second["value"] || !kv.second["std"]) id.fail(kv.second, key, "needs value and std");
     const double value = id.toDouble(kv.second["value"], key + ".value"), sd = id.toDouble(kv.second["std"], key + ".std");
     if (!(sd >= 0)) id.fail(kv.second["std"], key + ".std", "has no standard deviation (the fit could not compute it)");
-    for (const Perturbation& p : out.perturbations)
-      if (p.name == name) r.fail(at, std::string(kSection) + ".perturb." + name, "is also in " + path);
+    const ParameterDef def = parseParameterName(id, kv.first, name, m, out.params, key);
     Perturbation p;
     p.name = name;
     p.line = YamlReader::line(kv.first);
-    p.param = out.params.size();
-    out.params.params.push_back(parseParameterName(id, kv.first, name, m, out.params, key));
-    p.lower = value - sigmas * sd;
-    p.upper = value + sigmas * sd;
+    const ParamKind k = def.kind;
+    const bool scale = k == ParamKind::MassScale || k == ParamKind::KpScale || k == ParamKind::KdScale;
+    const bool positive = scale || k <= ParamKind::ContactMu;
+    bool in_model = false;
+    for (const auto& [fname, fvalue] : m.fitted_parameters)
+      in_model = in_model || (fname == name && std::abs(fvalue - value) <= 1e-9 * std::max(1.0, std::abs(value)));
+    double centre = value, half = sigmas * sd;
+    if (in_model) {
+      centre = def.initial;  // the model's own: 1 for a scale, 0 for an offset
+      if (scale) half = sigmas * sd / value;
+    }
+    p.lower = centre - half;
+    p.upper = centre + half;
     // A stiffness, friction or scale cannot reach 0: a range that would is cut at a tenth of the value.
-    const ParamKind k = out.params.params.back().kind;
-    const bool positive = k == ParamKind::MassScale || k == ParamKind::KpScale || k == ParamKind::KdScale ||
-                          k <= ParamKind::ContactMu;
-    if (positive && p.lower <= 0.1 * value) p.lower = 0.1 * value;
-    out.perturbations.push_back(p);
+    if (positive && p.lower <= 0.1 * centre) p.lower = 0.1 * centre;
+    Perturbation* same = nullptr;
+    for (Perturbation& q : out.perturbations)
+      if (q.name == name) same = &q;
+    if (same) {
+      p.param = same->param;
+      *same = p;
+    } else {
+      p.param = out.params.size();
+      out.params.params.push_back(def);
+      out.perturbations.push_back(p);
+    }
   }
 }
 
@@ -209,7 +227,7 @@ void readRobustness(const YamlReader& r, const YAML::Node& n, const Model& m, Ro
   }
   if (n["from_identification"]) {
     out.from_identification = r.toPath(n["from_identification"], s + ".from_identification");
-    readIdentified(r, n["from_identification"], out.from_identification, out.sigmas, m, out);
+    readIdentified(out.from_identification, out.sigmas, m, out);
   } else if (n["sigmas"]) {
     r.fail(n["sigmas"], s + ".sigmas", "goes with from_identification");
   }

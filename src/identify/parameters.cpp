@@ -240,7 +240,10 @@ Model applyParameters(const Model& model, const ParameterSet& set, const double*
 
 Calibration calibrationOf(const Model& model, const ParameterSet& set, const double* x) {
   Calibration c;
+  // A joint_offset parameter is the offset beyond the model's own calibration (Joint::encoder_offset),
+  // as a mass scale is a factor on the model's own mass.
   c.joint_offset = VecX::Zero(model.nj());
+  for (int j = 0; j < model.nj(); ++j) c.joint_offset[j] = model.joints[j].encoder_offset;
   c.bias = VecX::Zero(Channels::count(model));
   for (int i = 0; i < set.size(); ++i) {
     const ParameterDef& p = set.params[i];
@@ -404,7 +407,8 @@ NoiseModel readNoise(const std::string& path) {
   return n;
 }
 
-void writeFittedOverlay(const std::string& path, const Model& model, const ParameterSet& set, const VecX& x) {
+void writeFittedOverlay(const std::string& path, const Model& model, const ParameterSet& set, const VecX& x,
+                        bool fitted_map) {
   const Model fitted = applyParameters(model, set, x.data());
   YAML::Node root;
   fs::path src_dir;
@@ -437,17 +441,22 @@ void writeFittedOverlay(const std::string& path, const Model& model, const Param
       contactNode(fitted.contact_groups[g].params, root["contact"]["groups"][fitted.contact_groups[g].name]);
   }
 
-  // Gains: one rule per changed joint, appended so that it is applied after every pattern.
+  // Gains and encoder offsets: one rule per changed joint, appended so that it is applied after
+  // every pattern.
+  const VecX offset_before = calibrationOf(model, set, VecX::Zero(set.size()).eval().data()).joint_offset;
+  const VecX offset_after = calibrationOf(model, set, x.data()).joint_offset;
   for (int j = 0; j < model.nj(); ++j) {
     const Joint& a = model.joints[j];
     const Joint& b = fitted.joints[j];
-    if (a.kp == b.kp && a.kd == b.kd) continue;
+    const bool offset_changed = offset_after[j] != offset_before[j];
+    if (a.kp == b.kp && a.kd == b.kd && !offset_changed) continue;
     YAML::Node joints = root["joints"];
     YAML::Node rule;
     if (joints[a.name]) rule = YAML::Clone(joints[a.name]);
     joints.remove(a.name);
     rule["kp"] = b.kp;
     rule["kd"] = b.kd;
+    if (offset_changed) rule["encoder_offset"] = offset_after[j];
     joints[a.name] = rule;
   }
 
@@ -484,10 +493,22 @@ void writeFittedOverlay(const std::string& path, const Model& model, const Param
     inertial[name] = rule;
   }
 
+  const YAML::Node before = YAML::Clone(root["fitted"]);
+  root.remove("fitted");
+  if (fitted_map) {
+    // Values of this fit and of any earlier one the source overlay carried.
+    YAML::Node f;
+    if (before && before.IsMap())
+      for (const auto& kv : before) f[kv.first.as<std::string>()] = kv.second;
+    for (int i = 0; i < set.size(); ++i)
+      if (set.params[i].kind != ParamKind::SensorBias) f[set.params[i].name] = x[i];
+    root["fitted"] = f;
+  }
+
   YAML::Emitter out;
   out.SetDoublePrecision(17);
   out << root;
-  writeFileAtomically(path, "# Robot overlay fitted by simplan identify (docs/robot-overlay.md); source: " +
+  writeFileAtomically(path, std::string(fitted_map ? "# Robot overlay fitted by simplan identify" : "# Robot overlay with parameter values applied by simplan apply-params") + " (docs/robot-overlay.md); source: " +
                                 (model.overlay_path.empty() ? model.urdf_path : model.overlay_path) + "\n" +
                                 out.c_str() + "\n");
 }

@@ -2,6 +2,8 @@
 
 #include <fnmatch.h>
 
+#include <cmath>
+
 #include "config/environment.hpp"
 #include "config/yaml_reader.hpp"
 
@@ -49,7 +51,7 @@ Overlay readOverlay(const std::string& path) {
   const YamlReader r(path);
   const YAML::Node& root = r.root();
   r.checkKeys(root, "", {"urdf", "fixed_base", "package_paths", "geometry", "joints", "mirror", "feet",
-                         "contact", "postures", "collision", "inertial"});
+                         "contact", "postures", "collision", "inertial", "fitted"});
   Overlay o;
   o.path = path;
   if (!root["urdf"]) r.fail(root, "urdf", "missing: the overlay must name its URDF");
@@ -142,11 +144,16 @@ Overlay readOverlay(const std::string& path) {
       rule.pattern = kv.first.as<std::string>();
       rule.line = YamlReader::line(kv.first);
       const std::string ctx = "joints." + rule.pattern;
-      r.checkKeys(kv.second, ctx, {"armature", "damping", "kp", "kd"});
+      r.checkKeys(kv.second, ctx, {"armature", "damping", "kp", "kd", "encoder_offset"});
       if (kv.second["armature"]) rule.armature = nonNegative(r, kv.second["armature"], ctx + ".armature");
       if (kv.second["damping"]) rule.damping = nonNegative(r, kv.second["damping"], ctx + ".damping");
       if (kv.second["kp"]) rule.kp = nonNegative(r, kv.second["kp"], ctx + ".kp");
       if (kv.second["kd"]) rule.kd = nonNegative(r, kv.second["kd"], ctx + ".kd");
+      if (kv.second["encoder_offset"]) {
+        rule.encoder_offset = r.toDouble(kv.second["encoder_offset"], ctx + ".encoder_offset");
+        if (!(std::abs(*rule.encoder_offset) <= 0.5))
+          r.fail(kv.second["encoder_offset"], ctx + ".encoder_offset", "must be within +-0.5 (rad or m)");
+      }
       o.joint_rules.push_back(rule);
     }
   }
@@ -254,6 +261,13 @@ Overlay readOverlay(const std::string& path) {
         for (int k = 0; k < 3; ++k) rule.com_offset[k] = r.toDouble(c[k], ctx + ".com_offset");
       }
       o.inertial.push_back(rule);
+    }
+  }
+  if (const auto f = root["fitted"]) {
+    r.requireMap(f, "fitted");
+    for (const auto& kv : f) {
+      const std::string name = kv.first.as<std::string>();
+      o.fitted.emplace_back(name, r.toDouble(kv.second, "fitted." + name));
     }
   }
   return o;

@@ -13,7 +13,7 @@ namespace simplan {
 struct OverlayJointRule {
   std::string pattern;  // "default" or a joint-name glob
   int line = 0;
-  std::optional<double> armature, damping, kp, kd;
+  std::optional<double> armature, damping, kp, kd, encoder_offset;
 };
 
 struct OverlayMirrorPair {
@@ -89,6 +89,7 @@ struct Overlay {
   std::vector<std::pair<std::string, std::string>> self_ignore;
   std::vector<int> self_ignore_lines;
   std::vector<OverlayInertial> inertial;
+  std::vector<std::pair<std::string, double>> fitted;  // Model::fitted_parameters
 };
 
 // Throws Error(file, line, key, ...) on a syntax error, unknown key or wrong type.

@@ -488,6 +488,7 @@ Model Loader::load() {
   m_.name = urdf_->getName();
   m_.urdf_path = file_;
   m_.overlay_path = overlay_ ? overlay_->path : "";
+  if (overlay_) m_.fitted_parameters = overlay_->fitted;
   m_.urdf = xml_.counts;
   m_.floating_base = true;
   if (overlay_ && overlay_->fixed_base) m_.floating_base = !*overlay_->fixed_base;
@@ -586,6 +587,7 @@ void Loader::applyOverlay() {
       if (rule.damping) jt.damping = *rule.damping;
       if (rule.kp) jt.kp = *rule.kp;
       if (rule.kd) jt.kd = *rule.kd;
+      if (rule.encoder_offset) jt.encoder_offset = *rule.encoder_offset;
     }
     if (hits == 0 && rule.pattern != "default")
       throw Error(of, rule.line, "joints." + rule.pattern, "matches no moving joint of " + m_.name);

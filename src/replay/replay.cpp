@@ -184,20 +184,22 @@ ReplayResult replayInMujoco(const MotionObjective& obj, const TargetFunction& ta
   std::vector<double> joint_max(nj, 0.0);
   const int feet[2] = {m.left_foot, m.right_foot};
 
-  VecX qd(nj), target(nj), qm, vm;
+  VecX qd(nj), servo(nj), target(nj), qm, vm;
+  const VecX& offset = obj.conditions().joint_offset;
   Sample ss, sm;
   std::vector<double> row;
   for (long k = 0; k < steps; ++k) {
     const double t = k * dt;
     targets(k, t, qd);
     if (qd.size() != nj) throw Error("", 0, "targets", "expected " + std::to_string(nj) + " joint targets");
-    servoTargets(m, qd, target);
+    servo = qd - offset;  // both servos close their loops on the encoders (RolloutConditions)
+    servoTargets(m, servo, target);
 
     const bool s_ok = !r.simplan.diverged;
     if (s_ok) {
       ss.root = rootPose(d.q);
       ss.q = d.q.tail(nj);
-      step(sim, d, qd);
+      step(sim, d, servo);
       ss.rpy = rollPitchYaw(ss.root.R);
       for (int side = 0; side < 2; ++side) ss.foot_force[side] = d.sensors.foot_wrench[side].head<3>();
       ss.contacts = d.sensors.touching;
@@ -214,7 +216,7 @@ ReplayResult replayInMujoco(const MotionObjective& obj, const TargetFunction& ta
       sm.root = rootPose(qm);
       sm.q = qm.tail(nj);
       try {
-        mj.step(qd);
+        mj.step(servo);
       } catch (const Error&) {
         r.mujoco.diverged = true;
         judge_m.fall(t, "MuJoCo diverged", r.mujoco);
