@@ -207,10 +207,12 @@ target_sources(simplan_core PRIVATE
   src/identify/parameters.cpp
   src/identify/record.cpp
   src/identify/std_check.cpp
+  src/identify/experiment.cpp
   solvers/ceres_identify.cpp
 )
 target_link_libraries(simplan_core PRIVATE Ceres::ceres)
-target_sources(simplan PRIVATE src/cli/cmd_record.cpp src/cli/cmd_identify.cpp src/cli/cmd_bench_identify.cpp)
+target_sources(simplan PRIVATE src/cli/cmd_record.cpp src/cli/cmd_identify.cpp src/cli/cmd_bench_identify.cpp
+                               src/cli/cmd_experiment.cpp src/cli/cmd_apply_params.cpp)
 
 if(SIMPLAN_BUILD_TESTS)
   enable_testing()

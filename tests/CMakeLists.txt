@@ -23,6 +23,7 @@ add_executable(simplan_tests
   robustness_test.cpp
   files_test.cpp
   init_robot_test.cpp
+  experiment_test.cpp
 )
 # Model identification (issue 6).
 target_sources(simplan_tests PRIVATE identify_test.cpp)

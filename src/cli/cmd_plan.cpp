@@ -12,14 +12,63 @@
 #include "simplan/planner.hpp"
 #include "simplan/problem.hpp"
 #include "simplan/thread_pool.hpp"
+#include "simplan/recording.hpp"
+
+#include <yaml-cpp/yaml.h>
 
 namespace simplan::cli {
 
 namespace {
 
-// A rank other than 0: the same objective, its share of every generation, nothing written.
-int servePlan(const PlanArgs& args, MpiEvaluator& mpi) {
+namespace fs = std::filesystem;
+
+// With --robot or --from-identification: the problem with those changed, written where the run's
+// later commands find it (OUT/problem.yaml; other MPI ranks keep a copy of their own), and read once
+// here so that a bad file is reported against the file the user wrote. Returns the path to plan.
+std::string effectiveProblem(const PlanArgs& args, int rank) {
+  if (args.robot.empty() && args.from_identification.empty()) {
+    if (args.sigmas >= 0) throw Error("", 0, "--sigmas", "goes with --from-identification");
+    return args.problem;
+  }
+  const Model check_model = loadRobot(args.robot.empty() ? robotPathOf(args.problem) : args.robot, {});
+  (void)readProblem(args.problem, check_model);
+  YAML::Node root;
   try {
+    root = YAML::LoadFile(args.problem);
+  } catch (const YAML::Exception& e) {
+    throw Error(args.problem, 0, "", e.what());
+  }
+  const fs::path dir = fs::absolute(fs::path(args.problem)).parent_path();
+  const auto absolute = [&](const std::string& p) {
+    const fs::path f(p);
+    return (f.is_relative() ? dir / f : f).lexically_normal().string();
+  };
+  root["robot"] = args.robot.empty() ? fs::absolute(robotPathOf(args.problem)).lexically_normal().string()
+                                     : fs::absolute(args.robot).lexically_normal().string();
+  YAML::Node rob = root["robustness"];
+  if (rob && rob["from_identification"]) rob["from_identification"] = absolute(rob["from_identification"].as<std::string>());
+  if (!args.from_identification.empty()) {
+    if (!rob || !rob.IsMap())
+      throw Error(args.problem, 0, "robustness", "missing: --from-identification adds ranges to the problem's robustness section");
+    rob["from_identification"] = fs::absolute(args.from_identification).lexically_normal().string();
+    if (args.sigmas >= 0) rob["sigmas"] = args.sigmas;
+  }
+  YAML::Emitter out;
+  out.SetDoublePrecision(17);
+  out << root;
+  fs::create_directories(args.out);
+  const std::string path = fs::absolute(fs::path(args.out) / (rank == 0 ? "problem.yaml" : ".problem_rank" + std::to_string(rank) + ".yaml")).lexically_normal().string();
+  writeFileAtomically(path, "# " + fs::absolute(args.problem).lexically_normal().string() + " as simplan plan ran it" +
+                                (args.robot.empty() ? "" : ", on --robot " + args.robot) +
+                                (args.from_identification.empty() ? "" : ", ranges from " + args.from_identification) +
+                                "\n" + out.c_str() + "\n");
+  return path;
+}
+
+// A rank other than 0: the same objective, its share of every generation, nothing written.
+int servePlan(PlanArgs args, MpiEvaluator& mpi) {
+  try {
+    args.problem = effectiveProblem(args, mpi.rank());
     const Model model = loadRobot(robotPathOf(args.problem), {});
     const Problem problem = readProblem(args.problem, model);
     const MotionObjective objective(model, problem);
@@ -37,9 +86,11 @@ int servePlan(const PlanArgs& args, MpiEvaluator& mpi) {
 
 }  // namespace
 
-int runPlan(const PlanArgs& args) {
+int runPlan(const PlanArgs& given) {
   MpiEvaluator mpi;
-  if (mpi.rank() > 0) return servePlan(args, mpi);
+  if (mpi.rank() > 0) return servePlan(given, mpi);
+  PlanArgs args = given;
+  args.problem = effectiveProblem(given, 0);
   const Model model = loadRobot(robotPathOf(args.problem), {});
   const Problem problem = readProblem(args.problem, model);
   const MotionObjective objective(model, problem);

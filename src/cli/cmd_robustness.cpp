@@ -37,7 +37,7 @@ void writeRobustnessCheck(const RobustnessArgs& args) {
   const std::string result_path = runResultPath(args.run_dir);
   json result = readRunResult(args.run_dir);
   const std::string problem_path = runProblemPath(args.run_dir, args.problem);
-  const Model model = loadRobot(robotPathOf(problem_path), {});
+  const Model model = loadRobot(args.robot.empty() ? robotPathOf(problem_path) : args.robot, {});
   Problem problem = readProblem(problem_path, model);
   if (!args.ranges.empty()) replaceRanges(args.ranges, model, problem);
   if (!problem.robustness.perturbsAnything())
@@ -66,6 +66,7 @@ void writeRobustnessCheck(const RobustnessArgs& args) {
   json summary = json::parse(section);
   summary.erase("worlds");
   if (!args.ranges.empty()) summary["ranges"] = args.ranges;
+  if (!args.robot.empty()) summary["robot"] = args.robot;
   result["robustness"] = summary;
   writeFileAtomically(result_path, result.dump(2) + "\n");
 

@@ -101,6 +101,12 @@ struct PlanArgs {
   bool no_pictures = false;       // skip the PNG plots, the snapshot strip and the viewer
   bool no_robustness = false;     // skip the robustness check at the end
   int robustness_scenarios = 50;
+  // The problem on another robot (a fitted overlay), and its robustness ranges from a fit: plan
+  // writes the problem so changed into --out as problem.yaml and plans that, so that every later
+  // command on the run folder (robustness, replay, render) meets the same problem.
+  std::string robot;
+  std::string from_identification;
+  double sigmas = -1;             // < 0: the problem's, else 2
 };
 int runPlan(const PlanArgs& args);
 
@@ -229,6 +235,24 @@ struct IdentifyArgs {
 };
 int runIdentify(const IdentifyArgs& args);
 
+struct ExperimentArgs {
+  std::string problem;      // its robot, start posture, environment and robustness ranges (safety)
+  std::string params;       // ident.yaml: what the experiment should determine
+  std::string out;          // targets CSV (and OUT.json, every candidate's figures)
+  int candidates = 24;
+  long long seed = 1;
+  int keyframes = 0;        // 0: the default
+  int threads = 0;
+};
+int runExperiment(const ExperimentArgs& args);
+
+struct ApplyParamsArgs {
+  std::string robot;
+  std::string params;       // true_params.yaml form: groups and parameters {name: value}
+  std::string out;          // the overlay to write
+};
+int runApplyParams(const ApplyParamsArgs& args);
+
 struct ExportArgs {
   std::string run_dir;
   std::string mat;             // output .mat
@@ -285,6 +309,7 @@ struct RobustnessArgs {
   std::string run_dir;
   std::string problem;      // default: the run's
   std::string ranges;       // a YAML file whose robustness section replaces the problem's
+  std::string robot;        // the robot to check the motion on (default: the problem's), e.g. a hidden "real" one
   int scenarios = 50;
   long long seed = -1;      // < 0: fresh, from the run's seed
   int threads = 0;

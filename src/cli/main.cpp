@@ -91,6 +91,11 @@ int main(int argc, char** argv) {
                      "write no PNG plots, snapshot strip or viewer (run.mat is still written)");
   plan_cmd->add_flag("--no-robustness", plan.no_robustness,
                      "skip the robustness check at the end (simplan robustness on fresh worlds and in MuJoCo)");
+  plan_cmd->add_option("--robot", plan.robot, "plan for this robot instead of the problem's (e.g. identify --robot-out)");
+  plan_cmd->add_option("--from-identification", plan.from_identification,
+                       "identified.yaml: the robustness ranges of its fitted parameters (docs/robustness.md)");
+  plan_cmd->add_option("--sigmas", plan.sigmas, "half-width of those ranges in standard deviations (default 2)")
+      ->check(CLI::PositiveNumber);
   plan_cmd->add_option("--robustness-scenarios", plan.robustness_scenarios, "fresh worlds of the final check")
       ->check(CLI::Range(1, 100000));
 
@@ -152,6 +157,8 @@ int main(int argc, char** argv) {
       ->check(kNonNegative);
   rob_cmd->add_option("--ranges", rob.ranges, "a YAML file whose robustness section replaces the problem's ranges");
   rob_cmd->add_option("--problem", rob.problem, "problem YAML (default: the run's)");
+  rob_cmd->add_option("--robot", rob.robot,
+                      "check the motion on this robot instead of the problem's (an overlay, e.g. simplan apply-params)");
   rob_cmd->add_option("--threads", rob.threads, "worker threads (default: all cores)")->check(kNonNegative);
   rob_cmd->add_flag("--no-mujoco", rob.no_mujoco, "skip the MuJoCo replay");
   rob_cmd->add_flag("--no-pictures", rob.no_pictures, "write no robustness.png");
@@ -281,6 +288,23 @@ int main(int argc, char** argv) {
   ident_cmd->add_option("--max-iterations", ident.max_iterations, "Ceres iterations")->check(kNonNegative);
   ident_cmd->add_flag("--progress", ident.progress, "print Ceres' iterations");
 
+  simplan::cli::ExperimentArgs expt;
+  auto* expt_cmd = app.add_subcommand("experiment", "design an identification experiment that keeps the robot standing");
+  expt_cmd->add_option("problem", expt.problem, "problem YAML: robot, start posture, robustness ranges")->required();
+  expt_cmd->add_option("--params", expt.params, "ident.yaml: the parameters to determine")->required();
+  expt_cmd->add_option("--out", expt.out, "targets CSV to write (OUT.json gets every candidate)")->required();
+  expt_cmd->add_option("--candidates", expt.candidates, "random candidate motions")->check(CLI::Range(1, 10000));
+  expt_cmd->add_option("--seed", expt.seed, "seed of the candidates")->check(kNonNegative);
+  expt_cmd->add_option("--keyframes", expt.keyframes, "random postures per candidate (default 4)")->check(CLI::Range(1, 100));
+  expt_cmd->add_option("--threads", expt.threads, "worker threads (default: all cores)")->check(kNonNegative);
+
+  simplan::cli::ApplyParamsArgs applyp;
+  auto* applyp_cmd = app.add_subcommand("apply-params", "write a robot overlay with parameter values applied");
+  applyp_cmd->add_option("robot", applyp.robot, "robot (overlay, URDF or bundled name)")->required();
+  applyp_cmd->add_option("--params", applyp.params, "values: groups and parameters {name: value} (true_params.yaml form)")
+      ->required();
+  applyp_cmd->add_option("--out", applyp.out, "overlay YAML to write")->required();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -291,6 +315,8 @@ int main(int argc, char** argv) {
   try {
     if (*info_cmd) return simplan::cli::runInfo(info);
     if (*record_cmd) return simplan::cli::runRecord(record);
+    if (*expt_cmd) return simplan::cli::runExperiment(expt);
+    if (*applyp_cmd) return simplan::cli::runApplyParams(applyp);
     if (*ident_cmd) return simplan::cli::runIdentify(ident);
     if (*fd_cmd) return simplan::cli::runFd(fd);
     if (*sim_cmd) return simplan::cli::runSim(sim);
