@@ -262,6 +262,7 @@ TEST(Scenarios, ScaledScenarioMovesEveryDrawnQuantityTowardTheNominalModel) {
   for (int k = 1; k < 12; ++k) {
     const Scenario& s = drawn[k];
     const Scenario zero = scaleScenario(st, s, 0), one = scaleScenario(st, s, 1), half = scaleScenario(st, s, 0.5);
+    const Scenario twice = scaleScenario(st, s, 2);  // as far again beyond the draw (experiment safety)
     EXPECT_LT((zero.params - nominal).cwiseAbs().maxCoeff(), 1e-12) << k;
     EXPECT_EQ(zero.start_pitch, 0);
     EXPECT_EQ(zero.latency_steps, 0);
@@ -279,11 +280,13 @@ TEST(Scenarios, ScaledScenarioMovesEveryDrawnQuantityTowardTheNominalModel) {
     for (size_t q = 0; q < st.perturbations.size(); ++q) {
       const Perturbation& pt = st.perturbations[q];
       if (pt.target != Perturbation::Parameter) continue;
-      const double n = nominal[pt.param], x = s.params[pt.param], h = half.params[pt.param];
+      const double n = nominal[pt.param], x = s.params[pt.param], h = half.params[pt.param], t = twice.params[pt.param];
       if (pt.distribution == Distribution::LogUniform) {
         EXPECT_NEAR(h, std::sqrt(n * x), 1e-9 * n) << pt.name;
+        EXPECT_NEAR(t, x * x / n, 1e-9 * n) << pt.name;
       } else {
         EXPECT_NEAR(h, 0.5 * (n + x), 1e-12 + 1e-12 * std::abs(n)) << pt.name;
+        EXPECT_NEAR(t, std::max(2 * x - n, n > 0 ? 0.1 * n : -1e300), 1e-12 + 1e-12 * std::abs(n)) << pt.name;
       }
       EXPECT_DOUBLE_EQ(half.values[q].second, h) << pt.name;
     }

@@ -38,10 +38,14 @@ struct ExperimentOptions {
   double squat = 0.9, shift = 0.04, lean = 0.04;
   // Safety: a candidate must keep at least this fraction of the robot's weight on each foot, and its
   // root within this angle of its start attitude, on the nominal robot and on `safety_worlds`
-  // perturbed copies (the problem's robustness ranges; 0 without them).
+  // perturbed copies: the problem's robustness worlds, each taken `safety_scale` times as far from
+  // the nominal robot (0 worlds without a robustness section). The robot an experiment identifies
+  // is the one whose model is wrong by more than everyday error: measured on the sim-to-real loop,
+  // a motion safe on 8 copies at the problem's ranges threw its hidden robot over.
   double min_foot_load = 0.1;
   double max_tilt = 0.15;       // [rad]
-  int safety_worlds = 8;
+  int safety_worlds = 12;
+  double safety_scale = 2;
   int threads = 0;
 };
 

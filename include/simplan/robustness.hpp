@@ -108,7 +108,8 @@ std::vector<Scenario> drawScenarios(const RobustnessSettings& settings, AnchorMo
 // `s` moved toward the nominal model: every drawn quantity to the fraction `scale` of its way from
 // the nominal value (geometrically for log-uniform ones, so that x4 at 0.5 is x2; latency rounded to
 // whole steps); the contact law and the start anchors stay as drawn. scale 1 returns `s`, scale 0
-// the nominal quantities.
+// the nominal quantities; a scale up to 4 goes as far beyond the drawn value (a stiffness, friction
+// or scale kept above a tenth of its nominal value).
 Scenario scaleScenario(const RobustnessSettings& settings, const Scenario& s, double scale);
 
 // The scenario's robot: parameters applied, vertices jittered (their bounds grown to match).

@@ -46,6 +46,19 @@ void readTargets(const std::string& path, const Model& m, std::vector<double>& t
   if (time.empty()) throw Error(path, 0, "", "no rows");
 }
 
+// When the robot fell during the experiment (its root more than 0.5 rad from its start attitude),
+// the first time it did: a fit to such a log fits the fall, and on hardware the experiment is over.
+double fallTime(const Model& m, const ExperimentLog& log) {
+  if (!log.present[Channels::attitude(m)]) return -1;
+  const int a = Channels::attitude(m);
+  const Mat3 R0 = rotationFromVector(log.measured.row(0).segment<3>(a).transpose());
+  for (int r = 0; r < log.rows(); ++r) {
+    const Vec3 rv = log.measured.row(r).segment<3>(a).transpose();
+    if (rv.allFinite() && rotationVector(R0.transpose() * rotationFromVector(rv)).norm() > 0.5) return log.time[r];
+  }
+  return -1;
+}
+
 }  // namespace
 
 RecordSpec recordSpecOf(const Model& model, const Problem& problem, const std::string& trajectory, double duration,
@@ -149,6 +162,9 @@ int runRecord(const RecordArgs& args) {
   std::cout << "recorded " << log.rows() << " rows (" << rows * args.sample_period << " s at " << args.sample_period
             << " s) of " << (trajectory.empty() ? "the straight path of " + problem_path : trajectory) << " with "
             << truth.size() << " hidden values" << (mujoco ? " in MuJoCo" : "") << "\nwrote " << log.csv_path << " and " << log.sidecar_path << "\n";
+  if (const double t = fallTime(model, log); t >= 0)
+    std::cout << "warning: the robot fell during the experiment (its root passed 0.5 rad of tilt at " << t
+              << " s): a fit to this log fits the fall; design a gentler experiment\n";
   return 0;
 }
 

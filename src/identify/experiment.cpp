@@ -188,8 +188,10 @@ ExperimentDesign designExperiment(const Model& model, const RecordSpec& start, c
   SimOptions fit_sim = fit.sim;
   if (!fit.smoothing_schedule.empty()) fit_sim.contact_smoothing = fit.smoothing_schedule.back();
   std::vector<Scenario> worlds;
-  if (robustness.perturbsAnything() && o.safety_worlds > 0)
+  if (robustness.perturbsAnything() && o.safety_worlds > 0) {
     worlds = drawScenarios(robustness, start.sim.anchor, o.safety_worlds + 1, o.seed + 7919);
+    for (Scenario& s : worlds) s = scaleScenario(robustness, s, o.safety_scale);
+  }
 
   ExperimentDesign design;
   design.candidates.resize(o.candidates);

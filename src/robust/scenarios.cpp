@@ -110,7 +110,7 @@ std::vector<Scenario> drawScenarios(const RobustnessSettings& st, AnchorMode nom
 }
 
 Scenario scaleScenario(const RobustnessSettings& st, const Scenario& s, double scale) {
-  if (!(scale >= 0 && scale <= 1)) throw std::logic_error("scaleScenario: the scale must be in [0, 1]");
+  if (!(scale >= 0 && scale <= 4)) throw std::logic_error("scaleScenario: the scale must be in [0, 4]");
   Scenario out = s;
   const VecX nominal = st.params.initial();
   for (size_t q = 0; q < st.perturbations.size(); ++q) {
@@ -120,6 +120,12 @@ Scenario scaleScenario(const RobustnessSettings& st, const Scenario& s, double s
       case Perturbation::Parameter: {
         const double n = nominal[p.param], x = s.params[p.param];
         v = p.distribution == Distribution::LogUniform && n > 0 && x > 0 ? n * std::pow(x / n, scale) : n + scale * (x - n);
+        // Beyond the drawn value (scale > 1) a stiffness, friction or scale stays above a tenth of
+        // its nominal value, as a range from an identification does.
+        const ParamKind k = st.params.params[p.param].kind;
+        const bool positive = k <= ParamKind::ContactMu || k == ParamKind::MassScale || k == ParamKind::KpScale ||
+                              k == ParamKind::KdScale;
+        if (positive && scale > 1) v = std::max(v, 0.1 * n);
         out.params[p.param] = v;
         break;
       }
