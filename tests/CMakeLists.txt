@@ -46,6 +46,10 @@ add_test(NAME Docs.ReadmeCommandsRun
 add_test(NAME Docs.BenchRunAllWritesEveryTable
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/docs/bench_run_all.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 set_tests_properties(Docs.ReadmeCommandsRun Docs.BenchRunAllWritesEveryTable PROPERTIES TIMEOUT 900)
+# problems/sim_to_real: every step of the loop feeds the next (tiny budgets).
+add_test(NAME SimToReal.EveryStepFeedsTheNext
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/docs/sim_to_real_loop.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+set_tests_properties(SimToReal.EveryStepFeedsTheNext PROPERTIES TIMEOUT 600)
 
 # simplan replay (MuJoCo) and MPI across ranks.
 target_sources(simplan_tests PRIVATE replay_test.cpp mpi_test.cpp)

@@ -26,6 +26,7 @@ set_opt() {
 small() {
   local l=$1
   case "$l" in
+    *sim_to_real/run.sh*) l="$l --quick" ;;
     *" plan "*)
       [[ "$l" == *--budget-rollouts* ]] || l=$(set_opt "$l" --budget-seconds 4)
       [[ "$l" == *--no-robustness* ]] || l=$(set_opt "$l" --robustness-scenarios 2) ;;
