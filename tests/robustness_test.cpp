@@ -147,8 +147,8 @@ TEST(RobustnessSettings, RangesFromAFitAreCentredOnTheFittedOverlayThatCarriesTh
   writeFittedOverlay((dir / "fitted.yaml").string(), m, set, x);
   std::ofstream(dir / "identified.yaml") << R"(parameters:
   kp_scale.legs: {value: 1.1, std: 0.011}
-  mass_scale.trunk: {value: 1.2, std: 0.06}
-  contact.default.kp: {value: 3.0e4, std: 1000}
+  mass_scale.trunk: {value: 1.2, std: 0.06, lower: 0.5, upper: 1.25}
+  contact.default.kp: {value: 3.0e4, std: 1000, lower: 5000, upper: 3.1e4}
   joint_offset.l_knee_p: {value: 0.02, std: 0.001}
 )";
   const std::string section =
@@ -169,8 +169,8 @@ TEST(RobustnessSettings, RangesFromAFitAreCentredOnTheFittedOverlayThatCarriesTh
   const std::string on_source = problemWith(dir, section, "source.yaml");
   const Problem a = readProblem(on_source, m);
   near(range(a.robustness, "kp_scale.legs"), 1.078, 1.122);  // the fit's range replaced the problem's
-  near(range(a.robustness, "mass_scale.trunk"), 1.08, 1.32);
-  near(range(a.robustness, "contact.default.kp"), 2.8e4, 3.2e4);
+  near(range(a.robustness, "mass_scale.trunk"), 1.08, 1.25);  // cut at the fit's bound
+  near(range(a.robustness, "contact.default.kp"), 2.8e4, 3.1e4);
   near(range(a.robustness, "joint_offset.l_knee_p"), 0.018, 0.022);
   range(a.robustness, "contact.knees.mu");  // what the fit did not touch stays the problem's
   // ... and on the fitted overlay, the same spreads about the model as it is.
@@ -178,8 +178,8 @@ TEST(RobustnessSettings, RangesFromAFitAreCentredOnTheFittedOverlayThatCarriesTh
   ASSERT_EQ(fitted.fitted_parameters.size(), 4u);
   const Problem b = readProblem(on_source, fitted);
   near(range(b.robustness, "kp_scale.legs"), 1 - 0.022 / 1.1, 1 + 0.022 / 1.1);
-  near(range(b.robustness, "mass_scale.trunk"), 0.9, 1.1);
-  near(range(b.robustness, "contact.default.kp"), 2.8e4, 3.2e4);
+  near(range(b.robustness, "mass_scale.trunk"), 0.9, 1.25 / 1.2);
+  near(range(b.robustness, "contact.default.kp"), 2.8e4, 3.1e4);
   near(range(b.robustness, "joint_offset.l_knee_p"), -0.002, 0.002);
   EXPECT_EQ(a.robustness.perturbations.size(), b.robustness.perturbations.size());
 }

@@ -120,6 +120,17 @@ void readIdentified(const std::string& path, double sigmas, const Model& m, Robu
     }
     p.lower = centre - half;
     p.upper = centre + half;
+    // Nor beyond the fit's own bounds, which say what the robot cannot be: a value the data barely
+    // determine (MuJoCo logs give contact kd a std of 1.4e4 about 104) would otherwise plan against
+    // worlds the fit ruled out. In the model's terms when the value is already in it.
+    const auto bound = [&](const char* which, double& side, bool below) {
+      if (!kv.second[which]) return;
+      double b = id.toDouble(kv.second[which], key + "." + which);
+      if (in_model) b = scale ? b / value : k <= ParamKind::ContactMu ? b : b - value;
+      side = below ? std::max(side, b) : std::min(side, b);
+    };
+    bound("lower", p.lower, true);
+    bound("upper", p.upper, false);
     // A stiffness, friction or scale cannot reach 0: a range that would is cut at a tenth of the value.
     if (positive && p.lower <= 0.1 * centre) p.lower = 0.1 * centre;
     Perturbation* same = nullptr;
