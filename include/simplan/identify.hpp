@@ -83,6 +83,12 @@ std::string csvPathOf(const std::string& csv_or_yaml);
 
 enum class ParamKind { ContactKp, ContactKd, ContactKpH, ContactKdH, ContactMu, MassScale, ComOffset, KpScale,
                        KdScale, JointOffset, SensorBias };
+// A contact value (stiffness, damping, friction): absolute, of a contact group.
+inline bool isContactKind(ParamKind k) { return k <= ParamKind::ContactMu; }
+// A factor on the model's own value (1 leaves the model as it is).
+inline bool isScaleKind(ParamKind k) { return k == ParamKind::MassScale || k == ParamKind::KpScale || k == ParamKind::KdScale; }
+// Positive by nature: a range or an extrapolation must not take it to 0 or below.
+inline bool isPositiveKind(ParamKind k) { return isContactKind(k) || isScaleKind(k); }
 
 struct ParameterDef {
   std::string name;  // as in the file, e.g. "contact.default.kp" (docs/formats.md lists the forms)
@@ -137,6 +143,10 @@ bool predictLog(const Simulator& sim, const ExperimentLog& log, const Calibratio
 // The fit's residual of one channel at one row, unweighted, in the signal's unit (NaN when either
 // side is NaN). Attitude channels are the components of Log(R_pred^T R_meas).
 void channelResiduals(const Model& model, const MatX& pred, const MatX& meas, int row, double* out);
+
+// How far the IMU attitude of `readings` (rows x channels, as a log's) at `row` has turned from its
+// attitude at row 0 [rad]; NaN where either is absent.
+double attitudeChange(const Model& model, const MatX& readings, int row);
 
 // Sensor noise for `simplan record` (noise.yaml).
 struct NoiseModel {

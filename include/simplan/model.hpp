@@ -177,6 +177,7 @@ struct Model {
   int nj() const { return static_cast<int>(joints.size()); }
   int nvertex() const { return static_cast<int>(vertices.size()); }
   double totalMass() const;
+  VecX encoderOffsets() const;  // (nj) every joint's encoder_offset
 
   // -1 when absent.
   int jointIndex(const std::string& name) const;

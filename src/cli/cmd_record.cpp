@@ -50,12 +50,8 @@ void readTargets(const std::string& path, const Model& m, std::vector<double>& t
 // the first time it did: a fit to such a log fits the fall, and on hardware the experiment is over.
 double fallTime(const Model& m, const ExperimentLog& log) {
   if (!log.present[Channels::attitude(m)]) return -1;
-  const int a = Channels::attitude(m);
-  const Mat3 R0 = rotationFromVector(log.measured.row(0).segment<3>(a).transpose());
-  for (int r = 0; r < log.rows(); ++r) {
-    const Vec3 rv = log.measured.row(r).segment<3>(a).transpose();
-    if (rv.allFinite() && rotationVector(R0.transpose() * rotationFromVector(rv)).norm() > 0.5) return log.time[r];
-  }
+  for (int r = 0; r < log.rows(); ++r)
+    if (attitudeChange(m, log.measured, r) > 0.5) return log.time[r];
   return -1;
 }
 

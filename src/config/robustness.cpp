@@ -108,8 +108,7 @@ void readIdentified(const std::string& path, double sigmas, const Model& m, Robu
     p.name = name;
     p.line = YamlReader::line(kv.first);
     const ParamKind k = def.kind;
-    const bool scale = k == ParamKind::MassScale || k == ParamKind::KpScale || k == ParamKind::KdScale;
-    const bool positive = scale || k <= ParamKind::ContactMu;
+    const bool scale = isScaleKind(k);
     bool in_model = false;
     for (const auto& [fname, fvalue] : m.fitted_parameters)
       in_model = in_model || (fname == name && std::abs(fvalue - value) <= 1e-9 * std::max(1.0, std::abs(value)));
@@ -126,13 +125,13 @@ void readIdentified(const std::string& path, double sigmas, const Model& m, Robu
     const auto bound = [&](const char* which, double& side, bool below) {
       if (!kv.second[which]) return;
       double b = id.toDouble(kv.second[which], key + "." + which);
-      if (in_model) b = scale ? b / value : k <= ParamKind::ContactMu ? b : b - value;
+      if (in_model) b = scale ? b / value : isContactKind(k) ? b : b - value;
       side = below ? std::max(side, b) : std::min(side, b);
     };
     bound("lower", p.lower, true);
     bound("upper", p.upper, false);
     // A stiffness, friction or scale cannot reach 0: a range that would is cut at a tenth of the value.
-    if (positive && p.lower <= 0.1 * centre) p.lower = 0.1 * centre;
+    if (isPositiveKind(k) && p.lower <= 0.1 * centre) p.lower = 0.1 * centre;
     Perturbation* same = nullptr;
     for (Perturbation& q : out.perturbations)
       if (q.name == name) same = &q;
@@ -224,9 +223,7 @@ void readRobustness(const YamlReader& r, const YAML::Node& n, const Model& m, Ro
           r.fail(kv.second, key, "a vertex jitter must be within [0, 0.05] m");
         if (p.target == Perturbation::Parameter && !p.relative) {
           const ParameterDef& def = out.params.params[p.param];
-          const bool positive = def.kind == ParamKind::MassScale || def.kind == ParamKind::KpScale ||
-                                def.kind == ParamKind::KdScale || def.kind <= ParamKind::ContactMu;
-          if (positive && !(p.lower > 0)) r.fail(kv.second, key, "must stay positive");
+          if (isPositiveKind(def.kind) && !(p.lower > 0)) r.fail(kv.second, key, "must stay positive");
         }
         out.perturbations.push_back(p);
       }

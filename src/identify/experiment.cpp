@@ -129,8 +129,6 @@ MatX candidateTargets(const Model& model, const VecX& start, const LegJoints* le
 bool standing(const Model& model, const MatX& clean, const ExperimentOptions& o, double& min_load, double& max_tilt,
               std::string& why) {
   const double weight = model.totalMass() * 9.81;
-  const int a = Channels::attitude(model);
-  const Mat3 R0 = rotationFromVector(clean.row(0).segment<3>(a).transpose());
   min_load = 1e300, max_tilt = 0;
   for (int r = 0; r < clean.rows(); ++r) {
     if (!clean.row(r).allFinite()) {
@@ -140,8 +138,7 @@ bool standing(const Model& model, const MatX& clean, const ExperimentOptions& o,
     if (model.left_foot >= 0 && model.right_foot >= 0)
       for (int side = 0; side < 2; ++side)
         min_load = std::min(min_load, clean(r, Channels::foot(model, side) + 2) / weight);
-    const Mat3 R = rotationFromVector(clean.row(r).segment<3>(a).transpose());
-    max_tilt = std::max(max_tilt, rotationVector(R0.transpose() * R).norm());
+    max_tilt = std::max(max_tilt, attitudeChange(model, clean, r));
   }
   char buf[160];
   if (min_load < o.min_foot_load) {

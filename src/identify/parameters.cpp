@@ -242,8 +242,7 @@ Calibration calibrationOf(const Model& model, const ParameterSet& set, const dou
   Calibration c;
   // A joint_offset parameter is the offset beyond the model's own calibration (Joint::encoder_offset),
   // as a mass scale is a factor on the model's own mass.
-  c.joint_offset = VecX::Zero(model.nj());
-  for (int j = 0; j < model.nj(); ++j) c.joint_offset[j] = model.joints[j].encoder_offset;
+  c.joint_offset = model.encoderOffsets();
   c.bias = VecX::Zero(Channels::count(model));
   for (int i = 0; i < set.size(); ++i) {
     const ParameterDef& p = set.params[i];
@@ -434,7 +433,7 @@ void writeFittedOverlay(const std::string& path, const Model& model, const Param
     n["mu"] = c.mu;
   };
   bool contact_fitted = false;
-  for (const auto& p : set.params) contact_fitted = contact_fitted || p.kind <= ParamKind::ContactMu;
+  for (const auto& p : set.params) contact_fitted = contact_fitted || isContactKind(p.kind);
   if (contact_fitted) {
     contactNode(fitted.contact_groups[0].params, root["contact"]["default"]);
     for (size_t g = 1; g < fitted.contact_groups.size(); ++g)
@@ -443,7 +442,7 @@ void writeFittedOverlay(const std::string& path, const Model& model, const Param
 
   // Gains and encoder offsets: one rule per changed joint, appended so that it is applied after
   // every pattern.
-  const VecX offset_before = calibrationOf(model, set, VecX::Zero(set.size()).eval().data()).joint_offset;
+  const VecX offset_before = model.encoderOffsets();
   const VecX offset_after = calibrationOf(model, set, x.data()).joint_offset;
   for (int j = 0; j < model.nj(); ++j) {
     const Joint& a = model.joints[j];

@@ -100,6 +100,13 @@ void channelResiduals(const Model& m, const MatX& pred, const MatX& meas, int ro
   }
 }
 
+double attitudeChange(const Model& m, const MatX& readings, int row) {
+  const int a = Channels::attitude(m);
+  const Vec3 r0 = readings.row(0).segment<3>(a).transpose(), r = readings.row(row).segment<3>(a).transpose();
+  if (!r0.allFinite() || !r.allFinite()) return std::numeric_limits<double>::quiet_NaN();
+  return rotationVector(rotationFromVector(r0).transpose() * rotationFromVector(r)).norm();
+}
+
 ExperimentLog unmeasuredLog(const Model& model, const RecordSpec& spec, const Calibration& cal, const VecX& q,
                             const VecX& v) {
   ExperimentLog log;

@@ -20,6 +20,12 @@ double Model::totalMass() const {
   return m;
 }
 
+VecX Model::encoderOffsets() const {
+  VecX o(nj());
+  for (int j = 0; j < nj(); ++j) o[j] = joints[j].encoder_offset;
+  return o;
+}
+
 int Model::jointIndex(const std::string& n) const {
   for (int j = 0; j < nj(); ++j)
     if (joints[j].name == n) return j;

@@ -83,10 +83,7 @@ GeneMap buildGeneMap(const Model& m, const Problem& p) {
 
 MotionObjective::MotionObjective(const Model& model, const Problem& problem, RolloutConditions conditions)
     : model_(model), problem_(problem), conditions_(std::move(conditions)) {
-  if (conditions_.joint_offset.size() == 0) {
-    conditions_.joint_offset = VecX::Zero(model.nj());
-    for (int j = 0; j < model.nj(); ++j) conditions_.joint_offset[j] = model.joints[j].encoder_offset;
-  }
+  if (conditions_.joint_offset.size() == 0) conditions_.joint_offset = model.encoderOffsets();
   if (conditions_.joint_offset.size() != model.nj()) throw Error("", 0, "joint_offset", "expected one offset per joint");
   if (conditions_.latency_steps < 0) throw Error("", 0, "latency_steps", "must not be negative");
   if (!model.floating_base) throw Error(problem.path, 0, "robot", "the planner needs a floating-base robot");

@@ -122,10 +122,7 @@ Scenario scaleScenario(const RobustnessSettings& st, const Scenario& s, double s
         v = p.distribution == Distribution::LogUniform && n > 0 && x > 0 ? n * std::pow(x / n, scale) : n + scale * (x - n);
         // Beyond the drawn value (scale > 1) a stiffness, friction or scale stays above a tenth of
         // its nominal value, as a range from an identification does.
-        const ParamKind k = st.params.params[p.param].kind;
-        const bool positive = k <= ParamKind::ContactMu || k == ParamKind::MassScale || k == ParamKind::KpScale ||
-                              k == ParamKind::KdScale;
-        if (positive && scale > 1) v = std::max(v, 0.1 * n);
+        if (isPositiveKind(st.params.params[p.param].kind) && scale > 1) v = std::max(v, 0.1 * n);
         out.params[p.param] = v;
         break;
       }
