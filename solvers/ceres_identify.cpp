@@ -41,6 +41,7 @@ std::string IdentifyOptions::validate() const {
   if (!(loss_scale > 0)) return "solver.loss_scale must be positive";
   if (max_iterations < 0) return "solver.max_iterations must be >= 0";
   if (restarts < 0) return "solver.restarts must be >= 0";
+  if (!(determined_std >= 0) || !std::isfinite(determined_std)) return "solver.determined_std must be >= 0";
   if (!(function_tolerance >= 0) || !(gradient_tolerance >= 0) || !(parameter_tolerance >= 0))
     return "solver tolerances must be >= 0";
   return "";
@@ -271,14 +272,27 @@ double correlationTime(const std::vector<VecX>& series) {
 
 namespace {
 
+// The parameters a fit keeps at their initial values, each with why and its Cramer-Rao std (in
+// u, a fraction of its bounds' range).
+struct Held {
+  std::vector<int> index;
+  std::vector<std::string> why;
+  std::vector<double> sd;
+};
+
+// One fit. With `screen` it first decides what to hold (IdentifyOptions::determined_std) and writes
+// it to `held`; else it holds what `held` says.
 IdentifySummary identifyOnce(const Model& model, const std::vector<ExperimentLog>& logs, const ParameterSet& set,
-                             const IdentifyOptions& o);
+                             const IdentifyOptions& o, Held& held, bool screen);
 
 }  // namespace
 
-IdentifySummary identify(const Model& model, const std::vector<ExperimentLog>& logs, const ParameterSet& set,
-                         const IdentifyOptions& o) {
-  if (o.smoothing_schedule.empty()) return identifyOnce(model, logs, set, o);
+namespace {
+
+// The schedule of smoothings (IdentifyOptions::smoothing_schedule), holding `held`; its first fit
+// screens when `screen` is set.
+IdentifySummary identifySchedule(const Model& model, const std::vector<ExperimentLog>& logs, const ParameterSet& set,
+                                 const IdentifyOptions& o, Held& held, bool screen) {
   IdentifySummary best;
   long rollouts = 0;
   double seconds = 0;
@@ -289,24 +303,28 @@ IdentifySummary identify(const Model& model, const std::vector<ExperimentLog>& l
   std::vector<VecX> ends;  // each smoothing's fit
   size_t kept = 0;
   // One fit at smoothing eps from x0, counted and described.
-  auto fitAt = [&](double eps, const VecX& x0, const char* from) {
+  auto fitAt = [&](double eps, const VecX& x0, const char* from, bool implicit_pd) {
     ParameterSet start = set;
     for (int i = 0; i < start.size(); ++i) start.params[i].initial = x0[i];  // the priors keep their own means
     IdentifyOptions stage = o;
     stage.sim.contact_smoothing = eps;
+    stage.sim.implicit_pd = implicit_pd;
     stage.smoothing_schedule.clear();
-    IdentifySummary s = identifyOnce(model, logs, start, stage);
+    // The first fit decides what the logs determine; the others keep that.
+    IdentifySummary s = identifyOnce(model, logs, start, stage, held, screen && stages.empty());
     rollouts += s.rollouts, seconds += s.wall_seconds, iterations += s.iterations;
-    char buf[240];
-    std::snprintf(buf, sizeof buf, "smoothing %.3g mm from %s: cost %.6g -> %.6g in %d iterations", 1e3 * eps, from,
-                  s.initial_cost, s.final_cost, s.iterations);
+    char buf[260];
+    std::snprintf(buf, sizeof buf, "smoothing %.3g mm%s from %s: cost %.6g -> %.6g in %d iterations", 1e3 * eps,
+                  !o.compare_pd_laws ? "" : implicit_pd ? ", implicit PD," : ", explicit PD,", from, s.initial_cost,
+                  s.final_cost, s.iterations);
     stages.push_back(buf);
     return s;
   };
+  const bool pd = o.sim.implicit_pd;
   for (size_t k = 0; k < o.smoothing_schedule.size(); ++k) {
     // Each fit starts where the last one ended: continuation from a smooth law to a sharp one.
     IdentifySummary s = fitAt(o.smoothing_schedule[k], k == 0 ? set.initial() : ends.back(),
-                              k == 0 ? "the robot's values" : "the last fit");
+                              k == 0 ? "the robot's values" : "the last fit", pd);
     if (k == 0) rms_before = s.rms_before, initial_cost = s.initial_cost;
     ends.push_back(s.x);
     if (k == 0 || s.final_cost < best.final_cost) {
@@ -322,7 +340,7 @@ IdentifySummary identify(const Model& model, const std::vector<ExperimentLog>& l
     // the two is kept; their difference is the start's part of the std.
     const bool last = kept + 1 == ends.size();
     IdentifySummary again = fitAt(best.smoothing, last ? set.initial() : ends.back(),
-                                  last ? "the robot's values" : "the last fit");
+                                  last ? "the robot's values" : "the last fit", pd);
     const VecX first = best.x, second = again.x;
     if (again.final_cost < best.final_cost) {
       const double eps = best.smoothing;
@@ -345,6 +363,41 @@ IdentifySummary identify(const Model& model, const std::vector<ExperimentLog>& l
       if (e.std_noise >= 0) e.std = std::sqrt(e.std_noise * e.std_noise + e.std_law * e.std_law + e.std_start * e.std_start);
     }
   }
+  best.implicit_pd = pd;
+  if (o.compare_pd_laws) {
+    // The servo law is a model of the robot's as the contact law is: the kept fit once more under the
+    // other PD law, from its result. The law that explains the logs better is kept; each value's
+    // change between the two is the servo law's part of the std. (On MuJoCo's logs, whose servo
+    // closes its loop on the measured state, the implicit law's extra dt Kp of damping read as 1.3 to
+    // 1.8% more leg gain, at 5 to 26 of the std without this part.)
+    try {
+      IdentifySummary alt = fitAt(best.smoothing, best.x, "the kept fit", !pd);
+      const bool better = alt.final_cost < best.final_cost;
+      char buf[200];
+      std::snprintf(buf, sizeof buf, "kept the %s PD, whose servo law explains the logs best (cost %.6g against %.6g)",
+                    (better ? !pd : pd) ? "implicit" : "explicit", std::min(alt.final_cost, best.final_cost),
+                    std::max(alt.final_cost, best.final_cost));
+      const VecX before = best.x, other = alt.x;
+      if (better) {
+        for (int i = 0; i < set.size(); ++i)
+          alt.estimates[i].std_law = best.estimates[i].std_law, alt.estimates[i].std_start = best.estimates[i].std_start;
+        alt.smoothing = best.smoothing;
+        alt.law_measured = best.law_measured;
+        best = std::move(alt);
+        best.implicit_pd = !pd;
+      }
+      best.pd_measured = true;
+      best.pd_note = buf;
+      for (int i = 0; i < set.size(); ++i) {
+        ParameterEstimate& e = best.estimates[i];
+        e.std_pd = std::abs(other[i] - before[i]);
+        if (e.std_noise >= 0)
+          e.std = std::sqrt(e.std_noise * e.std_noise + e.std_law * e.std_law + e.std_start * e.std_start + e.std_pd * e.std_pd);
+      }
+    } catch (const Error& err) {
+      best.pd_note = std::string("the other PD law's fit failed (") + err.what() + "): the servo law's part is not measured";
+    }
+  }
   // Report against the robot's own values and the whole schedule's work.
   for (int i = 0; i < set.size(); ++i) best.estimates[i].initial = set.params[i].initial;
   best.rms_before = rms_before;
@@ -354,10 +407,58 @@ IdentifySummary identify(const Model& model, const std::vector<ExperimentLog>& l
   return best;
 }
 
+}  // namespace
+
+IdentifySummary identify(const Model& model, const std::vector<ExperimentLog>& logs, const ParameterSet& set,
+                         const IdentifyOptions& o) {
+  Held held;
+  return o.smoothing_schedule.empty() ? identifyOnce(model, logs, set, o, held, true)
+                                      : identifySchedule(model, logs, set, o, held, true);
+}
+
 namespace {
 
+// The parameters the logs do not determine, worst first: each one whose Cramer-Rao std (u = a
+// fraction of its bounds' range) exceeds `limit` among those not yet held, judged again after each.
+// F is J^T J over every log with the priors' terms: the information at the readings' sigmas, an
+// optimistic one (no correlation in time, no model error), so that only what no fit could determine
+// is held.
+Held undetermined(const MatX& F, double limit) {
+  const int P = static_cast<int>(F.rows());
+  Held held;
+  std::vector<int> free(P);
+  for (int i = 0; i < P; ++i) free[i] = i;
+  while (!free.empty()) {
+    const int n = static_cast<int>(free.size());
+    MatX Ff(n, n);
+    for (int a = 0; a < n; ++a)
+      for (int b = 0; b < n; ++b) Ff(a, b) = F(free[a], free[b]);
+    // An eigenvalue below 1e-12 of the largest is a direction the logs do not see at all.
+    const Eigen::SelfAdjointEigenSolver<MatX> eig(Ff);
+    const VecX lam = eig.eigenvalues();
+    const double floor = std::max(1e-12 * lam.maxCoeff(), 1e-300);
+    VecX var = VecX::Zero(n);
+    for (int k = 0; k < n; ++k) var += eig.eigenvectors().col(k).cwiseAbs2() / std::max(lam[k], floor);
+    int worst = 0;
+    for (int a = 1; a < n; ++a)
+      if (var[a] > var[worst]) worst = a;
+    const double sd = std::sqrt(var[worst]);
+    if (!(sd > limit)) break;
+    char buf[200];
+    std::snprintf(buf, sizeof buf,
+                  "the logs do not determine it: its Cramer-Rao std at the initial values is %.3g of its bounds' "
+                  "range (more than %.3g)",
+                  sd, limit);
+    held.index.push_back(free[worst]);
+    held.why.push_back(buf);
+    held.sd.push_back(sd);
+    free.erase(free.begin() + worst);
+  }
+  return held;
+}
+
 IdentifySummary identifyOnce(const Model& model, const std::vector<ExperimentLog>& logs, const ParameterSet& set,
-                             const IdentifyOptions& o) {
+                             const IdentifyOptions& o, Held& held, bool screen) {
   if (const std::string why = o.validate(); !why.empty()) throw Error("", 0, "identify options", why);
   if (logs.empty()) throw Error("", 0, "logs", "no log to fit");
   if (set.size() == 0) throw Error(set.path, 0, "parameters", "no parameter to fit");
@@ -434,6 +535,33 @@ IdentifySummary identifyOnce(const Model& model, const std::vector<ExperimentLog
   if (!cache.ensure(u.data(), false))
     throw Error(set.path, 0, "parameters", "the rollout at the initial values diverged");
   s.rms_before = signalRms(model, cache, layout);
+  long extra_rollouts = 0;
+  if (screen) {
+    held = Held{};
+    if (o.determined_std > 0) {
+      // Whether the robot's motion depends on a parameter is a question for the exact contact law: a
+      // smoothed friction cap acts on vertices that stick, and so lends friction an information that
+      // the logs of a squat, where nothing slides, do not have. One Jacobian's rollouts.
+      IdentifyOptions exact = o;
+      exact.sim.contact_smoothing = 0;
+      RolloutCache screening(model, logs, set, exact, layout, pool);
+      if (!screening.ensure(u.data(), true))
+        throw Error(set.path, 0, "parameters", "a rollout next to the initial values diverged under the exact contact law");
+      extra_rollouts = screening.rollouts();
+      MatX F = MatX::Zero(P, P);
+      for (size_t e = 0; e < logs.size(); ++e)
+        F.noalias() += screening.J(static_cast<int>(e)).transpose() * screening.J(static_cast<int>(e));
+      for (int i = 0; i < P; ++i)
+        if (set.params[i].prior_sigma > 0) F(i, i) += std::pow(span[i] / set.params[i].prior_sigma, 2);
+      held = undetermined(F, o.determined_std);
+      if (static_cast<int>(held.index.size()) == P)
+        throw Error(set.path, 0, "parameters", "the logs determine none of the parameters (" +
+                                                   set.params[held.index[0]].name + ": " + held.why[0] +
+                                                   "); the experiment must move them");
+    }
+  }
+  std::vector<int> held_sorted = held.index;
+  std::sort(held_sorted.begin(), held_sorted.end());
 
   ceres::Problem::Options po;
   po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
@@ -447,6 +575,7 @@ IdentifySummary identifyOnce(const Model& model, const std::vector<ExperimentLog
     problem.SetParameterLowerBound(u.data(), i, 0.0);
     problem.SetParameterUpperBound(u.data(), i, 1.0);
   }
+  if (!held_sorted.empty()) problem.SetManifold(u.data(), new ceres::SubsetManifold(P, held_sorted));
 
   ceres::Solver::Options so;
   so.linear_solver_type = ceres::DENSE_QR;
@@ -481,7 +610,8 @@ IdentifySummary identifyOnce(const Model& model, const std::vector<ExperimentLog
     if (!better) break;
   }
 
-  const VecX x = lower + (u.array() * span.array()).matrix();
+  VecX x = lower + (u.array() * span.array()).matrix();
+  for (int i : held_sorted) x[i] = set.params[i].initial;  // exactly, not through u's rounding
   s.x = x;
   s.final_cost = cs.final_cost;
   s.iterations = iterations;
@@ -498,12 +628,22 @@ IdentifySummary identifyOnce(const Model& model, const std::vector<ExperimentLog
     ceres::Covariance cov(co);
     std::vector<std::pair<const double*, const double*>> pairs{{u.data(), u.data()}};
     if (cov.Compute(pairs, &problem)) {
-      Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> C(P, P);
-      cov.GetCovarianceBlock(u.data(), u.data(), C.data());
+      // In the tangent space of the held parameters' SubsetManifold (the free ones in order), lifted
+      // by hand: Ceres 2.1's lift to the ambient space frees memory it does not own here.
+      std::vector<int> free;
+      for (int i = 0; i < P; ++i)
+        if (!std::binary_search(held_sorted.begin(), held_sorted.end(), i)) free.push_back(i);
+      const int n = static_cast<int>(free.size());
+      Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> Ct(n, n);
+      cov.GetCovarianceBlockInTangentSpace(u.data(), u.data(), Ct.data());
+      MatX C = MatX::Zero(P, P);
+      for (int a = 0; a < n; ++a)
+        for (int b = 0; b < n; ++b) C(free[a], free[b]) = Ct(a, b);
       // The weights are 1/sigma of each reading as the user guessed it; the residual's own scatter
       // (reduced chi-square) corrects that guess.
       const long m = count + static_cast<long>(with_prior.size());
-      const double s2 = m > P ? 2.0 * cs.final_cost / (m - P) : 1.0;
+      const long fitted = P - static_cast<long>(held.index.size());
+      const double s2 = m > fitted ? 2.0 * cs.final_cost / (m - fitted) : 1.0;
       // Gauss-Newton takes every residual for an independent sample. Model error leaves residuals
       // that drift slowly, so that thousands of rows carry the information of far fewer: their
       // correlation time multiplies the variance.
@@ -535,7 +675,13 @@ IdentifySummary identifyOnce(const Model& model, const std::vector<ExperimentLog
     e.at_bound = x[i] <= p.lower + 1e-9 * span || x[i] >= p.upper - 1e-9 * span;
     s.estimates.push_back(e);
   }
-  s.rollouts = cache.rollouts();
+  for (size_t k = 0; k < held.index.size(); ++k) {
+    ParameterEstimate& e = s.estimates[held.index[k]];
+    e.held = held.why[k];
+    e.std = e.std_noise = held.sd[k] * (e.upper - e.lower);
+    e.at_bound = false;
+  }
+  s.rollouts = cache.rollouts() + extra_rollouts;
   s.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return s;
 }
@@ -552,17 +698,25 @@ std::string IdentifySummary::brief() const {
 std::string IdentifySummary::report() const {
   std::ostringstream o;
   char buf[256];
-  o << "parameter                         initial          fitted             std" << (law_measured ? "   (noise, law, start)" : "")
-    << "\n";
+  o << "parameter                         initial          fitted             std"
+    << (pd_measured ? "   (noise, law, start, servo law)" : law_measured ? "   (noise, law, start)" : "") << "\n";
   for (const auto& e : estimates) {
     std::snprintf(buf, sizeof buf, "%-30s %12.6g  %14.8g  %14.4g", e.name.c_str(), e.initial, e.value, e.std);
     o << buf;
-    if (law_measured) {
+    if (pd_measured) {
+      std::snprintf(buf, sizeof buf, "   (%.3g, %.3g, %.3g, %.3g)", e.std_noise, e.std_law, e.std_start, e.std_pd);
+      o << buf;
+    } else if (law_measured) {
       std::snprintf(buf, sizeof buf, "   (%.3g, %.3g, %.3g)", e.std_noise, e.std_law, e.std_start);
       o << buf;
     }
-    o << (e.at_bound ? "  (at a bound)" : "") << "\n";
+    o << (e.at_bound ? "  (at a bound)" : "") << (e.held.empty() ? "" : "  (held)") << "\n";
   }
+  for (const auto& e : estimates)
+    if (!e.held.empty()) {
+      std::snprintf(buf, sizeof buf, "held: %s at its initial value %.6g, not fitted: ", e.name.c_str(), e.value);
+      o << buf << e.held << "; its std is that Cramer-Rao std, a lower bound\n";
+    }
   if (!covariance_message.empty()) o << covariance_message << "\n";
   for (const std::string& line : stages) o << "continuation: " << line << "\n";
   if (!stages.empty()) {
@@ -570,6 +724,7 @@ std::string IdentifySummary::report() const {
                   1e3 * smoothing);
     o << buf;
   }
+  if (!pd_note.empty()) o << "servo law: " << pd_note << "\n";
   if (reduced_chi2 >= 0) {
     std::snprintf(buf, sizeof buf,
                   "std: residuals %.3g times the readings' sigmas (reduced chi-square %.3g), correlated over %.3g "
@@ -586,6 +741,9 @@ std::string IdentifySummary::report() const {
     else
       o << "std: one contact law; how much the values depend on it is not measured (a schedule of "
            "smoothings in simulation.contact_smoothing measures it): take the std as a lower bound\n";
+    if (pd_measured)
+      o << "std: the servo law's part is each value's change between the fits under the implicit and the "
+           "explicit PD\n";
     if (termination.rfind("CONVERGENCE", 0) != 0)
       o << "std: Ceres stopped before it converged; the fitted values can be farther from the best fit than "
            "the std say\n";
@@ -618,10 +776,12 @@ void writeIdentified(const std::string& path, const IdentifySummary& s, const st
       y << YAML::Key << "std_law" << YAML::Value << e.std_law;
       y << YAML::Key << "std_start" << YAML::Value << e.std_start;
     }
+    if (s.pd_measured) y << YAML::Key << "std_pd" << YAML::Value << e.std_pd;
     y << YAML::Key << "initial" << YAML::Value << e.initial;
     y << YAML::Key << "lower" << YAML::Value << e.lower;
     y << YAML::Key << "upper" << YAML::Value << e.upper;
     y << YAML::Key << "at_bound" << YAML::Value << e.at_bound;
+    if (!e.held.empty()) y << YAML::Key << "held" << YAML::Value << e.held;
     if (truth && (*truth)[i]) {
       const double t = *(*truth)[i];
       y << YAML::Key << "truth" << YAML::Value << t;
@@ -652,6 +812,13 @@ void writeIdentified(const std::string& path, const IdentifySummary& s, const st
     y << YAML::Key << "reduced_chi2" << YAML::Value << s.reduced_chi2;
     y << YAML::Key << "correlation_time" << YAML::Value << s.correlation_time;
     y << YAML::Key << "contact_law" << YAML::Value << (s.law_measured ? "measured" : "not measured");
+    y << YAML::Key << "servo_law" << YAML::Value << (s.pd_measured ? "measured" : "not measured");
+    y << YAML::EndMap;
+  }
+  if (!s.pd_note.empty()) {
+    y << YAML::Key << "servo_law" << YAML::Value << YAML::Flow << YAML::BeginMap;
+    y << YAML::Key << "kept" << YAML::Value << (s.implicit_pd ? "implicit" : "explicit");
+    y << YAML::Key << "note" << YAML::Value << s.pd_note;
     y << YAML::EndMap;
   }
   y << YAML::Key << "ceres" << YAML::Value << YAML::BeginMap;

@@ -268,6 +268,20 @@ TEST(Identify, UnknownKeysAndParametersAreErrors) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("'solver.max_iteration': unknown key"), std::string::npos) << e.what();
   }
+  for (const char* pd : {"semi", "[implicit, implicit]", "[explicit]"}) {
+    try {
+      config("  contact.default.kp: {lower: 1.0e3, upper: 1.0e5}\n", std::string("simulation: {pd: ") + pd + "}\n");
+      FAIL() << pd;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("'simulation.pd'"), std::string::npos) << e.what();
+    }
+  }
+  try {
+    config("  contact.default.kp: {lower: 1.0e3, upper: 1.0e5}\n", "solver: {determined_std: -1}\n");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("'solver.determined_std'"), std::string::npos) << e.what();
+  }
 }
 
 // The noise-free fit: the log and the fit share the smoothed contact law, so the residual is exactly
@@ -509,6 +523,72 @@ TEST(Identify, TheStdCheckPassesTrueSpreadsAndFailsOverconfidentOnes) {
 // The uncertainty check on real fits: the same experiment repeated with other noise seeds, logs of
 // the exact contact law fitted with a schedule of smoothed ones. Their standard deviations cover
 // the errors; shrunk tenfold, as a fit that ignored its model error would report, they do not.
+// Nothing slides in a squat, so under the exact law the log does not depend on friction: the fit
+// holds it at its initial value and says why, fits the rest, and calls only those fitted in the
+// overlay. With the hold switched off, the same fit moves friction, so it is the hold that kept it.
+TEST(Identify, AParameterTheLogsDoNotDetermineIsHeldWithTheReason) {
+  const Model& m = biped();
+  VecX xt;
+  const ParameterSet truth = hidden("contact.default.mu: 0.65, mass_scale.trunk: 1.12", xt);
+  const ExperimentLog log = recordExperiment(m, truth, xt, realisticNoise(7), squat(m, 0.6, 0.002, 0.0));
+  IdentifyConfig cfg = config(
+      "  contact.default.mu: {lower: 0.3, upper: 1.2}\n  mass_scale.trunk: {lower: 0.7, upper: 1.4}\n",
+      kNoisySignals + std::string("simulation: {contact_smoothing: [0.0005, 0.0002], anchor: drag}\n"));
+  cfg.options.threads = 2;
+  const int mu = cfg.params.find("contact.default.mu"), mass = cfg.params.find("mass_scale.trunk");
+  const IdentifySummary s = identify(m, {log}, cfg.params, cfg.options);
+  ASSERT_FALSE(s.estimates[mu].held.empty()) << s.report();
+  EXPECT_EQ(s.x[mu], cfg.params.params[mu].initial) << s.report();
+  EXPECT_TRUE(s.estimates[mass].held.empty()) << s.report();
+  EXPECT_LT(std::abs(s.x[mass] - 1.12), 0.02) << s.report();
+  // The report names it and why; its std is no smaller than a tenth of its bounds.
+  EXPECT_NE(s.report().find("held: contact.default.mu"), std::string::npos) << s.report();
+  EXPECT_GT(s.estimates[mu].std, 0.1 * (1.2 - 0.3)) << s.report();
+
+  IdentifyOptions all = cfg.options;
+  all.determined_std = 0;
+  all.smoothing_schedule = {0.0002};
+  const IdentifySummary free = identify(m, {log}, cfg.params, all);
+  EXPECT_TRUE(free.estimates[mu].held.empty());
+  EXPECT_NE(free.x[mu], cfg.params.params[mu].initial) << free.report();
+}
+
+// The servo law is part of the model. A log whose servo closes its loop on the measured state (the
+// explicit PD, as MuJoCo's and a robot's do), read by a fit under the simulator's implicit PD, gives
+// a gain biased by the implicit law's extra dt Kp of damping. Comparing the two laws keeps the log's
+// own, brings the gain back, and counts the change in the std; a log of the implicit law keeps that.
+TEST(Identify, ComparingServoLawsKeepsTheLogsOwnAndCountsTheOtherInTheStd) {
+  const Model& m = biped();
+  VecX xt;
+  const ParameterSet truth = hidden("kp_scale.legs: 0.9, mass_scale.trunk: 1.12", xt);
+  IdentifyConfig cfg = config("  kp_scale.legs: {lower: 0.5, upper: 1.5}\n  mass_scale.trunk: {lower: 0.7, upper: 1.4}\n");
+  useSmoothSim(cfg.options);
+  const int gain = cfg.params.find("kp_scale.legs");
+  RecordSpec spec = squat(m, 0.6);
+  spec.sim.implicit_pd = false;
+  const ExperimentLog explicit_log = recordExperiment(m, truth, xt, NoiseModel{}, spec);
+  const IdentifySummary implicit_only = identify(m, {explicit_log}, cfg.params, cfg.options);
+  const double bias = std::abs(implicit_only.x[gain] - 0.9);
+  EXPECT_GT(bias, 2e-3) << implicit_only.report();  // the wrong servo law does bias the gain
+
+  IdentifyOptions both = cfg.options;
+  both.compare_pd_laws = true;
+  both.smoothing_schedule = {both.sim.contact_smoothing};
+  const IdentifySummary s = identify(m, {explicit_log}, cfg.params, both);
+  ASSERT_TRUE(s.pd_measured) << s.report();
+  EXPECT_FALSE(s.implicit_pd) << s.report();
+  EXPECT_LT(std::abs(s.x[gain] - 0.9), 0.1 * bias) << s.report();
+  EXPECT_GT(s.estimates[gain].std_pd, 0.5 * bias) << s.report();
+  EXPECT_GE(s.estimates[gain].std, s.estimates[gain].std_pd) << s.report();
+  EXPECT_NE(s.report().find("kept the explicit PD"), std::string::npos) << s.report();
+
+  spec.sim.implicit_pd = true;
+  const ExperimentLog implicit_log = recordExperiment(m, truth, xt, NoiseModel{}, spec);
+  const IdentifySummary t = identify(m, {implicit_log}, cfg.params, both);
+  EXPECT_TRUE(t.implicit_pd) << t.report();
+  EXPECT_LT(std::abs(t.x[gain] - 0.9), 0.1 * bias) << t.report();
+}
+
 TEST(Identify, RepeatedExperimentsFailADeliberatelyOverconfidentCovariance) {
   const Model& m = biped();
   VecX xt;

@@ -172,6 +172,12 @@ struct IdentifyOptions {
   // best, is the result. With two or more, the kept smoothing is fitted once more from the other end
   // of the schedule, and the better of its two fits is kept. Empty: sim.contact_smoothing alone.
   std::vector<double> smoothing_schedule;
+  // The servo law is a model of the robot's too: the simulator's PD is implicit in the new velocity
+  // (SimOptions::implicit_pd), which adds dt Kp to the damping, where a robot's servo or another
+  // engine closes its loop on the measured state. With compare_pd_laws (and a schedule), the kept fit
+  // is fitted once more under the other law (sim.implicit_pd negated) from its result; the better of
+  // the two is kept, and each value's change between them is the servo law's part of the std.
+  bool compare_pd_laws = false;
   // Residual weights per Signal: residual = weight (predicted - measured); 1/sigma of the reading.
   std::array<double, kSignalCount> weights{573.0, 57.3, 57.3, 0.05, 1.0};
   int residual_every = 1;       // rows used: every N-th
@@ -187,6 +193,14 @@ struct IdentifyOptions {
   int restarts = 3;
   double function_tolerance = 1e-12, gradient_tolerance = 1e-14, parameter_tolerance = 1e-10;
   bool covariance = true;       // standard deviations through ceres::Covariance
+  // A parameter whose Cramer-Rao standard deviation, at the initial values, with the readings'
+  // sigmas and under the exact contact law, exceeds this fraction of its bounds' range is held at
+  // its initial value, with the reason in the summary: the logs do not determine it (friction when
+  // nothing slides), and a fit of it would wander over the flat cost's ripples and drag the others
+  // along. The worst is held first and the rest judged again, so of parameters that trade against
+  // each other only as many are held as must be. 0: fit every parameter. (simplan experiment calls a
+  // tenth of the bounds determined too.)
+  double determined_std = 0.1;
   int threads = 0;              // rollouts in parallel; 0: all hardware threads. Results do not depend on it.
   bool progress = false;        // Ceres' per-iteration lines on stdout
   std::string validate() const; // "" when valid
@@ -202,7 +216,7 @@ IdentifyConfig readIdentifyConfig(const std::string& path, const Model& model);
 struct ParameterEstimate {
   std::string name;
   double initial = 0, value = 0;
-  // The standard deviation: the noise's, the contact law's and the start's parts in quadrature; -1
+  // The standard deviation: the noise's, the contact law's, the start's and the servo law's parts in quadrature; -1
   // when the noise's part could not be computed.
   double std = -1;
   // Gauss-Newton's, scaled by the residuals' reduced chi-square and correlation time.
@@ -214,8 +228,15 @@ struct ParameterEstimate {
   // How far apart the kept smoothing's two fits from two starts ended (with a schedule; else 0): a
   // cost through contact has many shallow minima.
   double std_start = 0;
+  // How far the value moves when the fit assumes the other servo law (IdentifyOptions::
+  // compare_pd_laws); 0 when not measured.
+  double std_pd = 0;
   double lower = 0, upper = 0;
   bool at_bound = false;
+  // Why the fit held it at its initial value (IdentifyOptions::determined_std), "" when it was
+  // fitted. A held parameter's std is its Cramer-Rao std at the initial values: how uncertain it
+  // stays at the very least.
+  std::string held;
 };
 
 struct IdentifySummary {
@@ -242,6 +263,9 @@ struct IdentifySummary {
   double smoothing = -1;
   std::vector<std::string> stages;
   bool law_measured = false;                 // std_law was measured (a schedule of two or more)
+  bool pd_measured = false;                  // std_pd was measured (IdentifyOptions::compare_pd_laws)
+  bool implicit_pd = true;                   // the servo law of the fit kept
+  std::string pd_note;                       // which servo law was kept and why, or why it was not compared
   std::string brief() const;
   std::string report() const;
 };

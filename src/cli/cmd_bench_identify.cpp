@@ -31,6 +31,7 @@ namespace {
 
 struct Fit {
   VecX truth, value, std, std_noise, std_law, std_start;
+  VecX held;  // 1 where the fit held the parameter at its initial value (not determined by the logs)
   std::array<double, kSignalCount> rms_before{}, rms_after{};
   double seconds = 0, smoothing = -1;
   int iterations = 0;
@@ -55,7 +56,7 @@ VecX fromJson(const nlohmann::json& a) {
 nlohmann::json toJson(const Fit& f) {
   return {{"truth", toJson(f.truth)},       {"value", toJson(f.value)},        {"std", toJson(f.std)},
           {"std_noise", toJson(f.std_noise)}, {"std_law", toJson(f.std_law)},
-          {"std_start", toJson(f.std_start)},  {"rms_before", f.rms_before},
+          {"std_start", toJson(f.std_start)},  {"held", toJson(f.held)},  {"rms_before", f.rms_before},
           {"rms_after", f.rms_after},       {"seconds", f.seconds},            {"smoothing", f.smoothing},
           {"iterations", f.iterations},     {"termination", f.termination}};
 }
@@ -68,6 +69,7 @@ Fit fitFromJson(const nlohmann::json& j) {
   f.std_noise = fromJson(j.at("std_noise"));
   f.std_law = fromJson(j.at("std_law"));
   f.std_start = fromJson(j.at("std_start"));
+  f.held = fromJson(j.at("held"));
   f.rms_before = j.at("rms_before").get<std::array<double, kSignalCount>>();
   f.rms_after = j.at("rms_after").get<std::array<double, kSignalCount>>();
   f.seconds = j.at("seconds").get<double>();
@@ -99,9 +101,13 @@ VecX drawHidden(const Model& model, const ParameterSet& set, double range, doubl
   return x;
 }
 
-std::string cell(const ParameterDef& p, double truth, double value, double stdev) {
+std::string cell(const ParameterDef& p, double truth, double value, double stdev, bool held) {
   if (std::isnan(truth)) return "(no truth)";
   char buf[64];
+  if (held) {
+    std::snprintf(buf, sizeof buf, "held at %.3g (not determined)", value);
+    return buf;
+  }
   const double err = value - truth;
   const double z = stdev > 0 ? err / stdev : std::nan("");
   if (isOffset(p) || truth == 0)
@@ -187,10 +193,11 @@ int runBenchIdentify(const BenchIdentifyArgs& args) {
           for (int i = 0; i < P; ++i)
             if (std::find(absent.begin(), absent.end(), set.params[i].name) != absent.end()) fit.truth[i] = std::nan("");
           fit.value = s.x;
-          fit.std.resize(P), fit.std_noise.resize(P), fit.std_law.resize(P), fit.std_start.resize(P);
+          fit.std.resize(P), fit.std_noise.resize(P), fit.std_law.resize(P), fit.std_start.resize(P), fit.held.resize(P);
           for (int i = 0; i < P; ++i) {
             const ParameterEstimate& e = s.estimates[i];
             fit.std[i] = e.std, fit.std_noise[i] = e.std_noise, fit.std_law[i] = e.std_law, fit.std_start[i] = e.std_start;
+            fit.held[i] = e.held.empty() ? 0.0 : 1.0;
           }
           fit.rms_before = s.rms_before, fit.rms_after = s.rms_after;
           fit.seconds = s.wall_seconds, fit.smoothing = s.smoothing, fit.iterations = s.iterations;
@@ -217,16 +224,20 @@ int runBenchIdentify(const BenchIdentifyArgs& args) {
     for (size_t f = 0; f < fits.size(); ++f) {
       md << "| " << labels[f] << " |";
       for (int i = 0; i < set.size(); ++i)
-        md << " " << cell(set.params[i], fits[f].truth[i], fits[f].value[i], fits[f].std[i]) << " |";
+        md << " " << cell(set.params[i], fits[f].truth[i], fits[f].value[i], fits[f].std[i], fits[f].held[i] != 0) << " |";
       md << "\n";
-      truth.push_back(fits[f].truth), value.push_back(fits[f].value), stdev.push_back(fits[f].std);
+      // A held parameter was not fitted, so its error says nothing of the std: left out of the check.
+      VecX t = fits[f].truth;
+      for (int i = 0; i < set.size(); ++i)
+        if (fits[f].held[i] != 0) t[i] = std::nan("");
+      truth.push_back(t), value.push_back(fits[f].value), stdev.push_back(fits[f].std);
     }
     md << "| largest error |";
     for (int i = 0; i < set.size(); ++i) {
       double worst = -1;
       const bool relative = !isOffset(set.params[i]);
       for (const Fit& f : fits)
-        if (!std::isnan(f.truth[i]))
+        if (!std::isnan(f.truth[i]) && f.held[i] == 0)
           worst = std::max(worst, std::abs(f.value[i] - f.truth[i]) / (relative && f.truth[i] != 0 ? std::abs(f.truth[i]) : 1.0));
       char buf[64];
       if (worst < 0) std::snprintf(buf, sizeof buf, "-");

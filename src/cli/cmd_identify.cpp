@@ -57,7 +57,13 @@ int runIdentify(const IdentifyArgs& args) {
   writeIdentified(args.out, s, args.logs, truth.empty() ? nullptr : &truth);
   std::cout << "wrote " << args.out << "\n";
   if (!args.robot_out.empty()) {
-    writeFittedOverlay(args.robot_out, model, cfg.params, s.x);
+    // A held parameter was not fitted: the overlay keeps its value and does not call it fitted.
+    ParameterSet fitted = cfg.params;
+    fitted.params.clear();
+    std::vector<double> fx;
+    for (int i = 0; i < cfg.params.size(); ++i)
+      if (s.estimates[i].held.empty()) fitted.params.push_back(cfg.params.params[i]), fx.push_back(s.x[i]);
+    writeFittedOverlay(args.robot_out, model, fitted, Eigen::Map<const VecX>(fx.data(), static_cast<Eigen::Index>(fx.size())));
     std::cout << "wrote " << args.robot_out << " (the fitted robot overlay)\n";
   }
   return s.usable ? 0 : 1;

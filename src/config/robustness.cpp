@@ -100,6 +100,9 @@ void readIdentified(const std::string& path, double sigmas, const Model& m, Robu
   for (const auto& kv : params) {
     const std::string name = kv.first.as<std::string>(), key = "parameters." + name;
     if (name.rfind("bias.", 0) == 0) continue;  // sensors, not the model
+    // A parameter the fit held at its initial value was not identified: the problem's own range (or
+    // none) stays.
+    if (kv.second["held"]) continue;
     if (!kv.second["value"] || !kv.second["std"]) id.fail(kv.second, key, "needs value and std");
     const double value = id.toDouble(kv.second["value"], key + ".value"), sd = id.toDouble(kv.second["std"], key + ".std");
     if (!(sd >= 0)) id.fail(kv.second["std"], key + ".std", "has no standard deviation (the fit could not compute it)");

@@ -335,7 +335,7 @@ IdentifyConfig readIdentifyConfig(const std::string& path, const Model& m) {
   if (const auto s = root["solver"]) {
     r.checkKeys(s, "solver", {"max_iterations", "function_tolerance", "gradient_tolerance", "parameter_tolerance",
                               "fd_step", "loss", "loss_scale", "residual_every", "covariance", "threads",
-                              "nonmonotonic_steps", "restarts"});
+                              "nonmonotonic_steps", "restarts", "determined_std"});
     if (s["max_iterations"]) o.max_iterations = r.toInt(s["max_iterations"], "solver.max_iterations");
     if (s["function_tolerance"]) o.function_tolerance = r.toDouble(s["function_tolerance"], "solver.function_tolerance");
     if (s["gradient_tolerance"]) o.gradient_tolerance = r.toDouble(s["gradient_tolerance"], "solver.gradient_tolerance");
@@ -348,10 +348,14 @@ IdentifyConfig readIdentifyConfig(const std::string& path, const Model& m) {
     if (s["threads"]) o.threads = r.toInt(s["threads"], "solver.threads");
     if (s["nonmonotonic_steps"]) o.nonmonotonic_steps = r.toBool(s["nonmonotonic_steps"], "solver.nonmonotonic_steps");
     if (s["restarts"]) o.restarts = r.toInt(s["restarts"], "solver.restarts");
+    if (s["determined_std"]) {
+      o.determined_std = r.toDouble(s["determined_std"], "solver.determined_std");
+      if (!(o.determined_std >= 0)) r.fail(s["determined_std"], "solver.determined_std", "must be >= 0 (0: fit every parameter)");
+    }
   }
   o.sim.self_collision_every = 0;  // nothing measured depends on it
   if (const auto s = root["simulation"]) {
-    r.checkKeys(s, "simulation", {"dt", "contact_smoothing", "anchor"});
+    r.checkKeys(s, "simulation", {"dt", "contact_smoothing", "anchor", "pd"});
     if (s["dt"]) o.sim.dt = r.toDouble(s["dt"], "simulation.dt");
     if (const auto c = s["contact_smoothing"]; c && c.IsSequence()) {
       // A schedule: fitted in turn, from smooth to sharp (IdentifyOptions::smoothing_schedule).
@@ -371,7 +375,25 @@ IdentifyConfig readIdentifyConfig(const std::string& path, const Model& m) {
       else if (a == "drag") o.sim.anchor = AnchorMode::Drag;
       else r.fail(s["anchor"], "simulation.anchor", "expected reset or drag");
     }
+    if (const auto pd = s["pd"]) {
+      // The servo law: the simulator's implicit PD, the explicit one, or both in turn
+      // (IdentifyOptions::pd_laws).
+      const auto law = [&](const YAML::Node& v) {
+        const std::string w = r.toString(v, "simulation.pd");
+        if (w != "implicit" && w != "explicit") r.fail(v, "simulation.pd", "expected implicit or explicit, or a list of both");
+        return w == "implicit";
+      };
+      if (pd.IsSequence()) {
+        if (pd.size() != 2 || law(pd[0]) == law(pd[1])) r.fail(pd, "simulation.pd", "a list names implicit and explicit, once each");
+        o.compare_pd_laws = true;
+        o.sim.implicit_pd = law(pd[0]);
+      } else {
+        o.sim.implicit_pd = law(pd);
+      }
+    }
   }
+  // The comparison of servo laws runs at the kept smoothing of a schedule: one length is a schedule too.
+  if (o.compare_pd_laws && o.smoothing_schedule.empty()) o.smoothing_schedule = {o.sim.contact_smoothing};
   if (const std::string why = o.validate(); !why.empty()) r.fail(root, "", why);
   return cfg;
 }
