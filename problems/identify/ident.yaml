@@ -24,5 +24,7 @@ solver:
 # The logs come from the exact contact law. Fitted with it smoothed over 2 mm, the trunk mass came out
 # 36% low and the knee offset with the wrong sign; over 0.5 mm every value within 4.5%; over 0.2 mm
 # within 3.5% (problems/identify/README.md). The fit runs 0.5 mm, then 0.2 mm from there: how far
-# the values move between the two is the contact law's part of their standard deviations.
-simulation: {dt: 0.001, contact_smoothing: [0.0005, 0.0002], anchor: drag}
+# the values move between the two is the contact law's part of their standard deviations. The kept
+# fit is fitted again under the explicit PD, and the better servo law kept: a robot's servo may
+# close its loop as simplan's implicit PD does or on the measured state, and the fit cannot know.
+simulation: {dt: 0.001, contact_smoothing: [0.0005, 0.0002], anchor: drag, pd: [implicit, explicit]}
