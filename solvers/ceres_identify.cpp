@@ -363,7 +363,6 @@ IdentifySummary identifySchedule(const Model& model, const std::vector<Experimen
       if (e.std_noise >= 0) e.std = std::sqrt(e.std_noise * e.std_noise + e.std_law * e.std_law + e.std_start * e.std_start);
     }
   }
-  best.implicit_pd = pd;
   if (o.compare_pd_laws) {
     // The servo law is a model of the robot's as the contact law is: the kept fit once more under the
     // other PD law, from its result. The law that explains the logs better is kept; each value's
@@ -526,6 +525,7 @@ IdentifySummary identifyOnce(const Model& model, const std::vector<ExperimentLog
 
   IdentifySummary s;
   s.residuals = count;
+  s.implicit_pd = o.sim.implicit_pd;
   // Ceres works on u in [0, 1]^P, x = lower + u (upper - lower): parameters whose units differ by
   // eight orders of magnitude (contact stiffness, joint offsets) would otherwise make J'J look
   // singular to ceres::Covariance.

@@ -249,39 +249,25 @@ TEST(Identify, NaNIsMaskedWhenTheSidecarSaysSo) {
       << readError(p);
 }
 
+// Reading ident.yaml with these parameters (and extra sections) is an Error naming `fragment`.
+void expectConfigError(const std::string& params, const std::string& extra, const std::string& fragment) {
+  try {
+    config(params, extra);
+    ADD_FAILURE() << "no error for " << params << extra;
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+  }
+}
+
 TEST(Identify, UnknownKeysAndParametersAreErrors) {
-  try {
-    config("  contact.default.kp: {lower: 1.0e3, upper: 1.0e5, sigma: 3}\n");
-    FAIL();
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("'parameters.contact.default.kp.sigma': unknown key"), std::string::npos) << e.what();
-  }
-  try {
-    config("  mass_scale.arms: {lower: 0.5, upper: 2}\n");
-    FAIL();
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("no link group 'arms'"), std::string::npos) << e.what();
-  }
-  try {
-    config("  contact.default.kp: {lower: 1.0e3, upper: 1.0e5}\n", "solver: {max_iteration: 3}\n");
-    FAIL();
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("'solver.max_iteration': unknown key"), std::string::npos) << e.what();
-  }
-  for (const char* pd : {"semi", "[implicit, implicit]", "[explicit]"}) {
-    try {
-      config("  contact.default.kp: {lower: 1.0e3, upper: 1.0e5}\n", std::string("simulation: {pd: ") + pd + "}\n");
-      FAIL() << pd;
-    } catch (const Error& e) {
-      EXPECT_NE(std::string(e.what()).find("'simulation.pd'"), std::string::npos) << e.what();
-    }
-  }
-  try {
-    config("  contact.default.kp: {lower: 1.0e3, upper: 1.0e5}\n", "solver: {determined_std: -1}\n");
-    FAIL();
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("'solver.determined_std'"), std::string::npos) << e.what();
-  }
+  const std::string kp = "  contact.default.kp: {lower: 1.0e3, upper: 1.0e5}\n";
+  expectConfigError("  contact.default.kp: {lower: 1.0e3, upper: 1.0e5, sigma: 3}\n", "",
+                    "'parameters.contact.default.kp.sigma': unknown key");
+  expectConfigError("  mass_scale.arms: {lower: 0.5, upper: 2}\n", "", "no link group 'arms'");
+  expectConfigError(kp, "solver: {max_iteration: 3}\n", "'solver.max_iteration': unknown key");
+  for (const char* pd : {"semi", "[implicit, implicit]", "[explicit]"})
+    expectConfigError(kp, std::string("simulation: {pd: ") + pd + "}\n", "'simulation.pd'");
+  expectConfigError(kp, "solver: {determined_std: -1}\n", "'solver.determined_std'");
 }
 
 // The noise-free fit: the log and the fit share the smoothed contact law, so the residual is exactly
