@@ -506,12 +506,9 @@ TEST(Identify, TheStdCheckPassesTrueSpreadsAndFailsOverconfidentOnes) {
   EXPECT_THROW(checkStandardDeviations(names, truth, {value[0]}, honest), Error);
 }
 
-// The uncertainty check on real fits: the same experiment repeated with other noise seeds, logs of
-// the exact contact law fitted with a schedule of smoothed ones. Their standard deviations cover
-// the errors; shrunk tenfold, as a fit that ignored its model error would report, they do not.
 // Nothing slides in a squat, so under the exact law the log does not depend on friction: the fit
-// holds it at its initial value and says why, fits the rest, and calls only those fitted in the
-// overlay. With the hold switched off, the same fit moves friction, so it is the hold that kept it.
+// holds it at its initial value, says why, and fits the rest. With the hold switched off the same
+// fit moves friction, so it is the hold that kept it.
 TEST(Identify, AParameterTheLogsDoNotDetermineIsHeldWithTheReason) {
   const Model& m = biped();
   VecX xt;
@@ -575,6 +572,9 @@ TEST(Identify, ComparingServoLawsKeepsTheLogsOwnAndCountsTheOtherInTheStd) {
   EXPECT_LT(std::abs(t.x[gain] - 0.9), 0.1 * bias) << t.report();
 }
 
+// The uncertainty check on real fits: the same experiment repeated with other noise seeds, logs of
+// the exact contact law fitted with a schedule of smoothed ones. Their standard deviations cover
+// the errors; shrunk tenfold, as a fit that ignored its model error would report, they do not.
 TEST(Identify, RepeatedExperimentsFailADeliberatelyOverconfidentCovariance) {
   const Model& m = biped();
   VecX xt;
