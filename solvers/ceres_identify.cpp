@@ -289,6 +289,13 @@ IdentifySummary identifyOnce(const Model& model, const std::vector<ExperimentLog
 
 namespace {
 
+// A parameter's std: its measured parts in quadrature (the noise's, the contact law's, the start's
+// and the servo law's); left as it is where the noise's part could not be computed.
+void combineStd(ParameterEstimate& e) {
+  if (e.std_noise >= 0)
+    e.std = std::sqrt(e.std_noise * e.std_noise + e.std_law * e.std_law + e.std_start * e.std_start + e.std_pd * e.std_pd);
+}
+
 // The schedule of smoothings (IdentifyOptions::smoothing_schedule), holding `held`; its first fit
 // screens when `screen` is set.
 IdentifySummary identifySchedule(const Model& model, const std::vector<ExperimentLog>& logs, const ParameterSet& set,
@@ -360,7 +367,7 @@ IdentifySummary identifySchedule(const Model& model, const std::vector<Experimen
       ParameterEstimate& e = best.estimates[i];
       e.std_law = d;
       e.std_start = std::abs(second[i] - first[i]);
-      if (e.std_noise >= 0) e.std = std::sqrt(e.std_noise * e.std_noise + e.std_law * e.std_law + e.std_start * e.std_start);
+      combineStd(e);
     }
   }
   if (o.compare_pd_laws) {
@@ -383,15 +390,13 @@ IdentifySummary identifySchedule(const Model& model, const std::vector<Experimen
         alt.smoothing = best.smoothing;
         alt.law_measured = best.law_measured;
         best = std::move(alt);
-        best.implicit_pd = !pd;
       }
       best.pd_measured = true;
       best.pd_note = buf;
       for (int i = 0; i < set.size(); ++i) {
         ParameterEstimate& e = best.estimates[i];
         e.std_pd = std::abs(other[i] - before[i]);
-        if (e.std_noise >= 0)
-          e.std = std::sqrt(e.std_noise * e.std_noise + e.std_law * e.std_law + e.std_start * e.std_start + e.std_pd * e.std_pd);
+        combineStd(e);
       }
     } catch (const Error& err) {
       best.pd_note = std::string("the other PD law's fit failed (") + err.what() + "): the servo law's part is not measured";

@@ -377,7 +377,7 @@ IdentifyConfig readIdentifyConfig(const std::string& path, const Model& m) {
     }
     if (const auto pd = s["pd"]) {
       // The servo law: the simulator's implicit PD, the explicit one, or both in turn
-      // (IdentifyOptions::pd_laws).
+      // (IdentifyOptions::compare_pd_laws).
       const auto law = [&](const YAML::Node& v) {
         const std::string w = r.toString(v, "simulation.pd");
         if (w != "implicit" && w != "explicit") r.fail(v, "simulation.pd", "expected implicit or explicit, or a list of both");
