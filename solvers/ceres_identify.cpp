@@ -170,6 +170,54 @@ class RolloutCache {
   long rollouts_ = 0;
 };
 
+// Residual layout: for every used row, each signal's measured channels; returns the count of
+// residuals with a non-zero weight.
+long buildLayout(const Model& model, const std::vector<ExperimentLog>& logs, const IdentifyOptions& o,
+                 std::vector<Layout>& layout, std::vector<Block>& blocks) {
+  layout.assign(logs.size(), Layout());
+  blocks.clear();
+  const int nc = Channels::count(model);
+  long count = 0;
+  for (size_t e = 0; e < logs.size(); ++e) {
+    const ExperimentLog& log = logs[e];
+    if (log.qd.cols() != model.nj()) throw Error(log.csv_path, 0, "", "the log was read for another robot");
+    Layout& L = layout[e];
+    std::vector<double> w;
+    for (int r = 0; r < log.rows(); r += o.residual_every) {
+      // Blocks: joints, attitude, gyro, then force and moment of each foot.
+      int c = 0;
+      while (c < nc) {
+        const Signal s = Channels::signalOf(model, c);
+        int end = c + 1;
+        const bool foot = s == Signal::FootForce || s == Signal::FootMoment;
+        while (end < nc && Channels::signalOf(model, end) == s && !(foot && (end - Channels::foot(model, 0)) % 3 == 0)) ++end;
+        Block b{static_cast<int>(e), static_cast<int>(w.size()), 0};
+        bool any = false;
+        const double weight = o.weights[static_cast<int>(s)];
+        for (int k = c; k < end; ++k) {
+          if (!log.present[k] || weight == 0) continue;
+          const bool masked = std::isnan(log.measured(r, k));
+          L.row.push_back(r);
+          L.channel.push_back(k);
+          w.push_back(masked ? 0.0 : weight);
+          any = any || !masked;
+          ++b.size;
+        }
+        if (b.size > 0 && any) blocks.push_back(b);
+        else if (b.size > 0) {  // wholly masked: drop its entries again
+          L.row.resize(L.row.size() - b.size);
+          L.channel.resize(L.channel.size() - b.size);
+          w.resize(w.size() - b.size);
+        }
+        c = end;
+      }
+    }
+    L.weight = Eigen::Map<const VecX>(w.data(), static_cast<Eigen::Index>(w.size()));
+    for (double v : w) count += v != 0;
+  }
+  return count;
+}
+
 class BlockCost : public ceres::CostFunction {
  public:
   BlockCost(RolloutCache& cache, Block b, int P) : cache_(cache), b_(b), P_(P) {
@@ -285,15 +333,20 @@ struct Held {
 IdentifySummary identifyOnce(const Model& model, const std::vector<ExperimentLog>& logs, const ParameterSet& set,
                              const IdentifyOptions& o, Held& held, bool screen);
 
+// The exact contact law's part of the std of fit `s` (made with the options `kept`), in place.
+void measureExactLaw(const Model& model, const std::vector<ExperimentLog>& logs, const ParameterSet& set,
+                     const IdentifyOptions& kept, IdentifySummary& s);
+
 }  // namespace
 
 namespace {
 
-// A parameter's std: its measured parts in quadrature (the noise's, the contact law's, the start's
-// and the servo law's); left as it is where the noise's part could not be computed.
+// A parameter's std: its measured parts in quadrature (the noise's, the contact law's, the exact
+// law's, the start's and the servo law's); left as it is where the noise's part could not be computed.
 void combineStd(ParameterEstimate& e) {
   if (e.std_noise >= 0)
-    e.std = std::sqrt(e.std_noise * e.std_noise + e.std_law * e.std_law + e.std_start * e.std_start + e.std_pd * e.std_pd);
+    e.std = std::sqrt(e.std_noise * e.std_noise + e.std_law * e.std_law + e.std_exact * e.std_exact +
+                      e.std_start * e.std_start + e.std_pd * e.std_pd);
 }
 
 // The schedule of smoothings (IdentifyOptions::smoothing_schedule), holding `held`; its first fit
@@ -416,8 +469,13 @@ IdentifySummary identifySchedule(const Model& model, const std::vector<Experimen
 IdentifySummary identify(const Model& model, const std::vector<ExperimentLog>& logs, const ParameterSet& set,
                          const IdentifyOptions& o) {
   Held held;
-  return o.smoothing_schedule.empty() ? identifyOnce(model, logs, set, o, held, true)
-                                      : identifySchedule(model, logs, set, o, held, true);
+  IdentifySummary s = o.smoothing_schedule.empty() ? identifyOnce(model, logs, set, o, held, true)
+                                                   : identifySchedule(model, logs, set, o, held, true);
+  IdentifyOptions kept = o;
+  kept.sim.contact_smoothing = o.smoothing_schedule.empty() ? o.sim.contact_smoothing : s.smoothing;
+  kept.sim.implicit_pd = s.implicit_pd;
+  if (kept.sim.contact_smoothing > 0 && o.covariance) measureExactLaw(model, logs, set, kept, s);
+  return s;
 }
 
 namespace {
@@ -477,48 +535,10 @@ IdentifySummary identifyOnce(const Model& model, const std::vector<ExperimentLog
   const auto t0 = std::chrono::steady_clock::now();
   const int P = set.size();
 
-  // Residual layout: for every used row, each signal's measured channels.
-  std::vector<Layout> layout(logs.size());
+  std::vector<Layout> layout;
   std::vector<Block> blocks;
+  const long count = buildLayout(model, logs, o, layout, blocks);
   const int nc = Channels::count(model);
-  long count = 0;
-  for (size_t e = 0; e < logs.size(); ++e) {
-    const ExperimentLog& log = logs[e];
-    if (log.qd.cols() != model.nj()) throw Error(log.csv_path, 0, "", "the log was read for another robot");
-    Layout& L = layout[e];
-    std::vector<double> w;
-    for (int r = 0; r < log.rows(); r += o.residual_every) {
-      // Blocks: joints, attitude, gyro, then force and moment of each foot.
-      int c = 0;
-      while (c < nc) {
-        const Signal s = Channels::signalOf(model, c);
-        int end = c + 1;
-        const bool foot = s == Signal::FootForce || s == Signal::FootMoment;
-        while (end < nc && Channels::signalOf(model, end) == s && !(foot && (end - Channels::foot(model, 0)) % 3 == 0)) ++end;
-        Block b{static_cast<int>(e), static_cast<int>(w.size()), 0};
-        bool any = false;
-        const double weight = o.weights[static_cast<int>(s)];
-        for (int k = c; k < end; ++k) {
-          if (!log.present[k] || weight == 0) continue;
-          const bool masked = std::isnan(log.measured(r, k));
-          L.row.push_back(r);
-          L.channel.push_back(k);
-          w.push_back(masked ? 0.0 : weight);
-          any = any || !masked;
-          ++b.size;
-        }
-        if (b.size > 0 && any) blocks.push_back(b);
-        else if (b.size > 0) {  // wholly masked: drop its entries again
-          L.row.resize(L.row.size() - b.size);
-          L.channel.resize(L.channel.size() - b.size);
-          w.resize(w.size() - b.size);
-        }
-        c = end;
-      }
-    }
-    L.weight = Eigen::Map<const VecX>(w.data(), static_cast<Eigen::Index>(w.size()));
-    for (double v : w) count += v != 0;
-  }
   if (blocks.empty()) throw Error("", 0, "logs", "no measured signal with a non-zero weight to fit");
 
   ThreadPool pool(o.threads);
@@ -691,6 +711,127 @@ IdentifySummary identifyOnce(const Model& model, const std::vector<ExperimentLog
   return s;
 }
 
+// A smoothed contact law is a model of the robot's exact one, and the smoothing schedule sees only
+// how the values move between smoothings, not how far the remaining smoothing still is from the
+// exact law. So the exact law's residuals at the fit are asked directly: a Gauss-Newton step with the
+// kept law's Jacobian (and the priors' curvature) toward what the exact residuals would fit,
+// delta = -H^-1 J^T (r_exact - r_kept), once with reset and once with dragged anchors (which one
+// the robot's contact resembles, the fit cannot know). The larger of the two steps, per value and
+// kept within the bounds, is the exact law's part of the std. On exact-law logs of the sit-down it
+// predicts the kept fit's remaining error in sign and size for the knee offset, the trunk mass and
+// the leg gains (docs/identification.md). One Jacobian and four rollouts per log.
+constexpr int kExactSteps = 4;
+
+void measureExactLaw(const Model& model, const std::vector<ExperimentLog>& logs, const ParameterSet& set,
+                     const IdentifyOptions& kept, IdentifySummary& s) {
+  const int P = set.size();
+  std::vector<Layout> layout;
+  std::vector<Block> blocks;
+  buildLayout(model, logs, kept, layout, blocks);
+  ThreadPool pool(kept.threads);
+  VecX u(P), span(P);
+  std::vector<int> free;
+  for (int i = 0; i < P; ++i) {
+    span[i] = set.params[i].upper - set.params[i].lower;
+    u[i] = (s.x[i] - set.params[i].lower) / span[i];
+    if (s.estimates[i].held.empty()) free.push_back(i);
+  }
+  const int n = static_cast<int>(free.size());
+  RolloutCache cache(model, logs, set, kept, layout, pool);
+  if (n == 0 || !cache.ensure(u.data(), true)) {
+    s.exact_note = "not measured: a rollout next to the fitted values diverged under the kept law";
+    return;
+  }
+  long rollouts = cache.rollouts();
+  MatX H = MatX::Zero(n, n);
+  for (size_t e = 0; e < logs.size(); ++e) {
+    const MatX& J = cache.J(static_cast<int>(e));
+    for (int a = 0; a < n; ++a)
+      for (int b = 0; b < n; ++b) H(a, b) += J.col(free[a]).dot(J.col(free[b]));
+  }
+  for (int a = 0; a < n; ++a)
+    if (set.params[free[a]].prior_sigma > 0) H(a, a) += std::pow(span[free[a]] / set.params[free[a]].prior_sigma, 2);
+  const Eigen::LDLT<MatX> solve(H);
+  VecX largest = VecX::Zero(P);
+  std::string costs;
+  for (const AnchorMode anchor : {AnchorMode::Reset, AnchorMode::Drag}) {
+    IdentifyOptions exact = kept;
+    exact.sim.contact_smoothing = 0;
+    exact.sim.anchor = anchor;
+    RolloutCache ex(model, logs, set, exact, layout, pool);
+    const bool ok = ex.ensure(u.data(), false);
+    rollouts += ex.rollouts();
+    const char* name = anchor == AnchorMode::Reset ? "reset" : "dragged";
+    if (!ok) {
+      s.exact_note = std::string("not measured: the rollout at the fitted values diverged under the exact law with ") +
+                     name + " anchors";
+      s.exact_step_reset.resize(0), s.exact_step_drag.resize(0);
+      s.rollouts += rollouts;
+      return;
+    }
+    // Chord iterations from the fit: the exact law's residuals at each new point, the kept law's
+    // Jacobian throughout (the exact law's own is rough at any finite-difference step). Each step
+    // must lower the exact law's cost, or half of it must; a few steps are enough for a bias of a
+    // few std.
+    const auto exactCost = [&](const RolloutCache& c) {
+      double sum = 0;
+      for (size_t e = 0; e < logs.size(); ++e) sum += 0.5 * c.r(static_cast<int>(e)).squaredNorm();
+      return sum;
+    };
+    const double cost = exactCost(ex);
+    double at = cost;
+    VecX uk = u;
+    std::vector<VecX> rk;  // the exact law's residuals at uk
+    for (size_t e = 0; e < logs.size(); ++e) rk.push_back(ex.r(static_cast<int>(e)));
+    for (int it = 0; it < kExactSteps; ++it) {
+      VecX g = VecX::Zero(n);
+      for (size_t e = 0; e < logs.size(); ++e) {
+        const MatX& J = cache.J(static_cast<int>(e));
+        const VecX dr = rk[e] - cache.r(static_cast<int>(e));
+        for (int a = 0; a < n; ++a) g[a] += J.col(free[a]).dot(dr);
+      }
+      const VecX step = -solve.solve(g);
+      bool moved = false;
+      for (const double fraction : {1.0, 0.5}) {
+        VecX trial = uk;
+        for (int a = 0; a < n; ++a) trial[free[a]] = std::clamp(uk[free[a]] + fraction * step[a], 0.0, 1.0);
+        RolloutCache next(model, logs, set, exact, layout, pool);
+        const bool fine = next.ensure(trial.data(), false);
+        rollouts += next.rollouts();
+        if (fine && exactCost(next) < at) {
+          at = exactCost(next);
+          uk = trial;
+          for (size_t e = 0; e < logs.size(); ++e) rk[e] = next.r(static_cast<int>(e));
+          moved = true;
+          break;
+        }
+      }
+      if (!moved) break;
+    }
+    VecX& signed_step = anchor == AnchorMode::Reset ? s.exact_step_reset : s.exact_step_drag;
+    signed_step = VecX::Zero(P);
+    for (int a = 0; a < n; ++a) {
+      const int i = free[a];
+      signed_step[i] = (uk[i] - u[i]) * span[i];
+      largest[i] = std::max(largest[i], std::abs(signed_step[i]));
+    }
+    char buf[120];
+    std::snprintf(buf, sizeof buf, "%s%.6g -> %.6g with %s anchors", costs.empty() ? "" : ", ", cost, at, name);
+    costs += buf;
+  }
+  double kept_cost = 0;
+  for (size_t e = 0; e < logs.size(); ++e) kept_cost += 0.5 * cache.r(static_cast<int>(e)).squaredNorm();
+  char buf[120];
+  std::snprintf(buf, sizeof buf, " (the kept law's %.6g)", kept_cost);
+  s.exact_note = "the exact law's cost at the fitted values: " + costs + buf;
+  s.exact_measured = true;
+  s.rollouts += rollouts;
+  for (int i = 0; i < P; ++i) {
+    s.estimates[i].std_exact = largest[i];
+    combineStd(s.estimates[i]);
+  }
+}
+
 }  // namespace
 
 std::string IdentifySummary::brief() const {
@@ -703,17 +844,33 @@ std::string IdentifySummary::brief() const {
 std::string IdentifySummary::report() const {
   std::ostringstream o;
   char buf[256];
-  o << "parameter                         initial          fitted             std"
-    << (pd_measured ? "   (noise, law, start, servo law)" : law_measured ? "   (noise, law, start)" : "") << "\n";
+  // The measured parts of the std, in the order combineStd() adds them.
+  std::string parts;
+  if (reduced_chi2 >= 0 && (law_measured || exact_measured || pd_measured)) {
+    parts = "noise";
+    if (law_measured) parts += ", law";
+    if (exact_measured) parts += ", exact law";
+    if (law_measured) parts += ", start";
+    if (pd_measured) parts += ", servo law";
+  }
+  o << "parameter                         initial          fitted             std" << (parts.empty() ? "" : "   (" + parts + ")")
+    << "\n";
   for (const auto& e : estimates) {
     std::snprintf(buf, sizeof buf, "%-30s %12.6g  %14.8g  %14.4g", e.name.c_str(), e.initial, e.value, e.std);
     o << buf;
-    if (pd_measured) {
-      std::snprintf(buf, sizeof buf, "   (%.3g, %.3g, %.3g, %.3g)", e.std_noise, e.std_law, e.std_start, e.std_pd);
-      o << buf;
-    } else if (law_measured) {
-      std::snprintf(buf, sizeof buf, "   (%.3g, %.3g, %.3g)", e.std_noise, e.std_law, e.std_start);
-      o << buf;
+    if (!parts.empty()) {
+      std::snprintf(buf, sizeof buf, "   (%.3g", e.std_noise);
+      std::string line = buf;
+      const auto add = [&](bool on, double v) {
+        if (!on) return;
+        std::snprintf(buf, sizeof buf, ", %.3g", v);
+        line += buf;
+      };
+      add(law_measured, e.std_law);
+      add(exact_measured, e.std_exact);
+      add(law_measured, e.std_start);
+      add(pd_measured, e.std_pd);
+      o << line << ")";
     }
     o << (e.at_bound ? "  (at a bound)" : "") << (e.held.empty() ? "" : "  (held)") << "\n";
   }
@@ -746,6 +903,10 @@ std::string IdentifySummary::report() const {
     else
       o << "std: one contact law; how much the values depend on it is not measured (a schedule of "
            "smoothings in simulation.contact_smoothing measures it): take the std as a lower bound\n";
+    if (exact_measured)
+      o << "std: the exact law's part is the Gauss-Newton step from the fit that the exact contact law's "
+           "residuals ask for (the larger of reset and dragged anchors)\n";
+    if (!exact_note.empty()) o << "exact law: " << exact_note << "\n";
     if (pd_measured)
       o << "std: the servo law's part is each value's change between the fits under the implicit and the "
            "explicit PD\n";
@@ -781,6 +942,7 @@ void writeIdentified(const std::string& path, const IdentifySummary& s, const st
       y << YAML::Key << "std_law" << YAML::Value << e.std_law;
       y << YAML::Key << "std_start" << YAML::Value << e.std_start;
     }
+    if (s.exact_measured) y << YAML::Key << "std_exact" << YAML::Value << e.std_exact;
     if (s.pd_measured) y << YAML::Key << "std_pd" << YAML::Value << e.std_pd;
     y << YAML::Key << "initial" << YAML::Value << e.initial;
     y << YAML::Key << "lower" << YAML::Value << e.lower;
@@ -817,6 +979,7 @@ void writeIdentified(const std::string& path, const IdentifySummary& s, const st
     y << YAML::Key << "reduced_chi2" << YAML::Value << s.reduced_chi2;
     y << YAML::Key << "correlation_time" << YAML::Value << s.correlation_time;
     y << YAML::Key << "contact_law" << YAML::Value << (s.law_measured ? "measured" : "not measured");
+    y << YAML::Key << "exact_law" << YAML::Value << (s.exact_measured ? "measured" : "not measured");
     y << YAML::Key << "servo_law" << YAML::Value << (s.pd_measured ? "measured" : "not measured");
     y << YAML::EndMap;
   }

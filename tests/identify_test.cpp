@@ -422,6 +422,40 @@ TEST(Identify, StandardDeviationsGrowWithTheResidualsCorrelationInTime) {
   EXPECT_GT(b.reduced_chi2, a.reduced_chi2);
 }
 
+// A smoothed law leaves a bias that a fit under it cannot see; the exact law's residuals at the fit
+// can. On a noise-free log of the exact law with reset anchors, fitted under a 0.2 mm smoothing, the
+// chord steps that the exact law with reset anchors asks for move every biased value toward its
+// truth, and the std covers them. (From a 2 mm fit they overshoot: the step is a local one.)
+TEST(Identify, TheExactLawsStepPointsFromASmoothedFitTowardTheTruth) {
+  const Model& m = biped();
+  VecX xt;
+  const ParameterSet truth = hidden("contact.default.kp: 2.6e4, mass_scale.trunk: 1.12, kp_scale.legs: 0.9", xt);
+  const ExperimentLog log = recordExperiment(m, truth, xt, NoiseModel{}, squat(m, 0.6, 0.002, 0.0));
+  IdentifyConfig cfg = config(
+      "  contact.default.kp: {lower: 1.0e4, upper: 5.0e4}\n"
+      "  mass_scale.trunk: {lower: 0.7, upper: 1.4}\n"
+      "  kp_scale.legs: {lower: 0.5, upper: 1.5}\n",
+      kNoisySignals);
+  useSmoothSim(cfg.options, 0.0002);
+  const IdentifySummary s = identify(m, {log}, cfg.params, cfg.options);
+  ASSERT_TRUE(s.exact_measured) << s.report();
+  ASSERT_EQ(s.exact_step_reset.size(), 3) << s.report();
+  int biased = 0;
+  for (int i = 0; i < truth.size(); ++i) {
+    const ParameterEstimate& e = s.estimates[i];
+    const double error = e.value - xt[i];
+    std::printf("%s: error %.4g, exact law's step %.4g (reset anchors) %.4g (dragged), std %.4g\n", e.name.c_str(), error,
+                s.exact_step_reset[i], s.exact_step_drag[i], e.std);
+    EXPECT_EQ(e.std_exact, std::max(std::abs(s.exact_step_reset[i]), std::abs(s.exact_step_drag[i]))) << e.name;
+    EXPECT_GE(e.std, e.std_exact) << e.name;
+    if (std::abs(error) < 1e-5 * (e.upper - e.lower)) continue;
+    ++biased;
+    EXPECT_LT(std::abs(error + s.exact_step_reset[i]), std::abs(error)) << e.name << "\n" << s.report();
+  }
+  EXPECT_GE(biased, 2) << "the smoothed law should bias the fit\n" << s.report();
+  EXPECT_NE(s.report().find("(noise, exact law)"), std::string::npos) << s.report();
+}
+
 // A smoothing schedule fits each length in turn from the last one's result and keeps the law that
 // explains the logs best: on a log of the 2 mm law, the 2 mm fit; on a log of the exact law, the
 // sharpest. Either way the kept fit is the schedule's lowest cost, and its std take in how far the
@@ -464,7 +498,8 @@ TEST(Identify, ASmoothingScheduleKeepsTheLawThatExplainsTheLogBest) {
         EXPECT_EQ(e.std_law, std::abs(next.x[i] - kept.x[i])) << e.name;
         EXPECT_EQ(e.std_start, std::abs(again.x[i] - first.x[i])) << e.name;
         EXPECT_EQ(e.std_noise, kept.estimates[i].std_noise) << e.name;
-        EXPECT_DOUBLE_EQ(e.std, std::sqrt(e.std_noise * e.std_noise + e.std_law * e.std_law + e.std_start * e.std_start))
+        EXPECT_DOUBLE_EQ(e.std, std::sqrt(e.std_noise * e.std_noise + e.std_law * e.std_law + e.std_exact * e.std_exact +
+                                          e.std_start * e.std_start))
             << e.name;
       }
     }

@@ -216,7 +216,8 @@ IdentifyConfig readIdentifyConfig(const std::string& path, const Model& model);
 struct ParameterEstimate {
   std::string name;
   double initial = 0, value = 0;
-  // The standard deviation: the noise's, the contact law's, the start's and the servo law's parts in quadrature; -1
+  // The standard deviation: the noise's, the contact law's, the exact law's, the start's and the servo
+  // law's parts in quadrature; -1
   // when the noise's part could not be computed.
   double std = -1;
   // Gauss-Newton's, scaled by the residuals' reduced chi-square and correlation time.
@@ -225,6 +226,10 @@ struct ParameterEstimate {
   // kept one (the largest change to a neighbour): the fit's own model error, which no amount of
   // data averages out. 0 without a schedule (not measured: IdentifySummary::law_measured).
   double std_law = 0;
+  // How far the value would move toward the exact contact law (reset or dragged anchors, the larger):
+  // a Gauss-Newton step from the fit on the exact law's residuals. 0 when the kept law is the exact
+  // one or it was not measured (IdentifySummary::exact_measured).
+  double std_exact = 0;
   // How far apart the kept smoothing's two fits from two starts ended (with a schedule; else 0): a
   // cost through contact has many shallow minima.
   double std_start = 0;
@@ -264,6 +269,13 @@ struct IdentifySummary {
   std::vector<std::string> stages;
   bool law_measured = false;                 // std_law was measured (a schedule of two or more)
   bool pd_measured = false;                  // std_pd was measured (IdentifyOptions::compare_pd_laws)
+  // std_exact was measured: whenever the kept law is smoothed and covariances are on. exact_note
+  // gives the exact law's cost at the fitted values, or why it was not measured.
+  bool exact_measured = false;
+  std::string exact_note;
+  // The signed steps themselves (parameter units, 0 for held parameters), with reset and with dragged
+  // anchors; empty when not measured.
+  VecX exact_step_reset, exact_step_drag;
   bool implicit_pd = true;                   // the servo law of the fit kept
   std::string pd_note;                       // which servo law was kept and why, or why it was not compared
   std::string brief() const;

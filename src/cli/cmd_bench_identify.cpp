@@ -30,7 +30,7 @@ namespace fs = std::filesystem;
 namespace {
 
 struct Fit {
-  VecX truth, value, std, std_noise, std_law, std_start;
+  VecX truth, value, std, std_noise, std_law, std_start, std_exact, std_pd;
   VecX held;  // 1 where the fit held the parameter at its initial value (not determined by the logs)
   std::array<double, kSignalCount> rms_before{}, rms_after{};
   double seconds = 0, smoothing = -1;
@@ -56,7 +56,8 @@ VecX fromJson(const nlohmann::json& a) {
 nlohmann::json toJson(const Fit& f) {
   return {{"truth", toJson(f.truth)},       {"value", toJson(f.value)},        {"std", toJson(f.std)},
           {"std_noise", toJson(f.std_noise)}, {"std_law", toJson(f.std_law)},
-          {"std_start", toJson(f.std_start)},  {"held", toJson(f.held)},  {"rms_before", f.rms_before},
+          {"std_start", toJson(f.std_start)},  {"std_exact", toJson(f.std_exact)}, {"std_pd", toJson(f.std_pd)},
+          {"held", toJson(f.held)},  {"rms_before", f.rms_before},
           {"rms_after", f.rms_after},       {"seconds", f.seconds},            {"smoothing", f.smoothing},
           {"iterations", f.iterations},     {"termination", f.termination}};
 }
@@ -69,6 +70,9 @@ Fit fitFromJson(const nlohmann::json& j) {
   f.std_noise = fromJson(j.at("std_noise"));
   f.std_law = fromJson(j.at("std_law"));
   f.std_start = fromJson(j.at("std_start"));
+  // Fits written before these parts were measured have neither.
+  f.std_exact = j.contains("std_exact") ? fromJson(j.at("std_exact")) : VecX::Zero(f.std.size());
+  f.std_pd = j.contains("std_pd") ? fromJson(j.at("std_pd")) : VecX::Zero(f.std.size());
   f.held = fromJson(j.at("held"));
   f.rms_before = j.at("rms_before").get<std::array<double, kSignalCount>>();
   f.rms_after = j.at("rms_after").get<std::array<double, kSignalCount>>();
@@ -194,9 +198,11 @@ int runBenchIdentify(const BenchIdentifyArgs& args) {
             if (std::find(absent.begin(), absent.end(), set.params[i].name) != absent.end()) fit.truth[i] = std::nan("");
           fit.value = s.x;
           fit.std.resize(P), fit.std_noise.resize(P), fit.std_law.resize(P), fit.std_start.resize(P), fit.held.resize(P);
+          fit.std_exact.resize(P), fit.std_pd.resize(P);
           for (int i = 0; i < P; ++i) {
             const ParameterEstimate& e = s.estimates[i];
             fit.std[i] = e.std, fit.std_noise[i] = e.std_noise, fit.std_law[i] = e.std_law, fit.std_start[i] = e.std_start;
+            fit.std_exact[i] = e.std_exact, fit.std_pd[i] = e.std_pd;
             fit.held[i] = e.held.empty() ? 0.0 : 1.0;
           }
           fit.rms_before = s.rms_before, fit.rms_after = s.rms_after;
