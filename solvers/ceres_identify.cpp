@@ -771,8 +771,8 @@ void measureExactLaw(const Model& model, const std::vector<ExperimentLog>& logs,
     }
     // Chord iterations from the fit: the exact law's residuals at each new point, the kept law's
     // Jacobian throughout (the exact law's own is rough at any finite-difference step). Each step
-    // must lower the exact law's cost, or half of it must; a few steps are enough for a bias of a
-    // few std.
+    // must lower the exact law's cost, or half of it must; at most kExactSteps, since the part is a
+    // size, not a new fit.
     const auto exactCost = [&](const RolloutCache& c) {
       double sum = 0;
       for (size_t e = 0; e < logs.size(); ++e) sum += 0.5 * c.r(static_cast<int>(e)).squaredNorm();
@@ -823,7 +823,7 @@ void measureExactLaw(const Model& model, const std::vector<ExperimentLog>& logs,
   for (size_t e = 0; e < logs.size(); ++e) kept_cost += 0.5 * cache.r(static_cast<int>(e)).squaredNorm();
   char buf[120];
   std::snprintf(buf, sizeof buf, " (the kept law's %.6g)", kept_cost);
-  s.exact_note = "the exact law's cost at the fitted values: " + costs + buf;
+  s.exact_note = "its cost at the fitted values, and after the chord steps: " + costs + buf;
   s.exact_measured = true;
   s.rollouts += rollouts;
   for (int i = 0; i < P; ++i) {
@@ -904,8 +904,8 @@ std::string IdentifySummary::report() const {
       o << "std: one contact law; how much the values depend on it is not measured (a schedule of "
            "smoothings in simulation.contact_smoothing measures it): take the std as a lower bound\n";
     if (exact_measured)
-      o << "std: the exact law's part is the Gauss-Newton step from the fit that the exact contact law's "
-           "residuals ask for (the larger of reset and dragged anchors)\n";
+      o << "std: the exact law's part is how far chord steps from the fit on the exact contact law's residuals "
+           "move each value (the larger of reset and dragged anchors)\n";
     if (!exact_note.empty()) o << "exact law: " << exact_note << "\n";
     if (pd_measured)
       o << "std: the servo law's part is each value's change between the fits under the implicit and the "
@@ -942,7 +942,11 @@ void writeIdentified(const std::string& path, const IdentifySummary& s, const st
       y << YAML::Key << "std_law" << YAML::Value << e.std_law;
       y << YAML::Key << "std_start" << YAML::Value << e.std_start;
     }
-    if (s.exact_measured) y << YAML::Key << "std_exact" << YAML::Value << e.std_exact;
+    if (s.exact_measured) {
+      y << YAML::Key << "std_exact" << YAML::Value << e.std_exact;
+      y << YAML::Key << "exact_step_reset" << YAML::Value << s.exact_step_reset[static_cast<Eigen::Index>(i)];
+      y << YAML::Key << "exact_step_dragged" << YAML::Value << s.exact_step_drag[static_cast<Eigen::Index>(i)];
+    }
     if (s.pd_measured) y << YAML::Key << "std_pd" << YAML::Value << e.std_pd;
     y << YAML::Key << "initial" << YAML::Value << e.initial;
     y << YAML::Key << "lower" << YAML::Value << e.lower;

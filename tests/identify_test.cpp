@@ -297,18 +297,32 @@ TEST(Identify, NoiseFreeLogGivesBackTheHiddenValues) {
   EXPECT_LT(s.rms_after[0], 1e-3 * s.rms_before[0]) << s.report();
 }
 
+// A noise-free squat of the exact contact law (reset anchors) on hidden contact stiffness, trunk
+// mass and leg gains, and a fit of those three (`extra`: more of ident.yaml).
+struct ExactLawSquat {
+  VecX xt;
+  ParameterSet truth;
+  ExperimentLog log;
+  IdentifyConfig cfg;
+};
+ExactLawSquat exactLawSquat(const std::string& extra = "") {
+  ExactLawSquat f;
+  f.truth = hidden("contact.default.kp: 2.6e4, mass_scale.trunk: 1.12, kp_scale.legs: 0.9", f.xt);
+  f.log = recordExperiment(biped(), f.truth, f.xt, NoiseModel{}, squat(biped(), 0.6, 0.002, 0.0));
+  f.cfg = config(
+      "  contact.default.kp: {lower: 1.0e4, upper: 5.0e4}\n"
+      "  mass_scale.trunk: {lower: 0.7, upper: 1.4}\n"
+      "  kp_scale.legs: {lower: 0.5, upper: 1.5}\n",
+      extra);
+  f.cfg.options.threads = 2;
+  return f;
+}
+
 // The exact (piecewise) contact law in both log and fit: rollouts have kinks in the parameters, but
 // the residual still vanishes at the hidden values.
 TEST(Identify, NoiseFreeLogWithTheExactContactLaw) {
   const Model& m = biped();
-  VecX xt;
-  const ParameterSet truth = hidden("contact.default.kp: 2.6e4, mass_scale.trunk: 1.12, kp_scale.legs: 0.9", xt);
-  const ExperimentLog log = recordExperiment(m, truth, xt, NoiseModel{}, squat(m, 0.6, 0.002, 0.0));
-  IdentifyConfig cfg = config(
-      "  contact.default.kp: {lower: 1.0e4, upper: 5.0e4}\n"
-      "  mass_scale.trunk: {lower: 0.7, upper: 1.4}\n"
-      "  kp_scale.legs: {lower: 0.5, upper: 1.5}\n");
-  cfg.options.threads = 2;
+  auto [xt, truth, log, cfg] = exactLawSquat();
   const IdentifySummary s = identify(m, {log}, cfg.params, cfg.options);
   for (int i = 0; i < truth.size(); ++i)
     EXPECT_LT(std::abs(s.x[i] - xt[i]), 1e-4 * std::abs(xt[i])) << truth.params[i].name << "\n" << s.report();
@@ -427,17 +441,9 @@ TEST(Identify, StandardDeviationsGrowWithTheResidualsCorrelationInTime) {
 // chord steps that the exact law with reset anchors asks for move every biased value toward its
 // truth, and the std covers them. (From a 2 mm fit they overshoot: the step is a local one.)
 TEST(Identify, TheExactLawsStepPointsFromASmoothedFitTowardTheTruth) {
-  const Model& m = biped();
-  VecX xt;
-  const ParameterSet truth = hidden("contact.default.kp: 2.6e4, mass_scale.trunk: 1.12, kp_scale.legs: 0.9", xt);
-  const ExperimentLog log = recordExperiment(m, truth, xt, NoiseModel{}, squat(m, 0.6, 0.002, 0.0));
-  IdentifyConfig cfg = config(
-      "  contact.default.kp: {lower: 1.0e4, upper: 5.0e4}\n"
-      "  mass_scale.trunk: {lower: 0.7, upper: 1.4}\n"
-      "  kp_scale.legs: {lower: 0.5, upper: 1.5}\n",
-      kNoisySignals);
+  auto [xt, truth, log, cfg] = exactLawSquat(kNoisySignals);
   useSmoothSim(cfg.options, 0.0002);
-  const IdentifySummary s = identify(m, {log}, cfg.params, cfg.options);
+  const IdentifySummary s = identify(biped(), {log}, cfg.params, cfg.options);
   ASSERT_TRUE(s.exact_measured) << s.report();
   ASSERT_EQ(s.exact_step_reset.size(), 3) << s.report();
   int biased = 0;

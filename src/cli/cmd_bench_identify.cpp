@@ -31,6 +31,7 @@ namespace {
 
 struct Fit {
   VecX truth, value, std, std_noise, std_law, std_start, std_exact, std_pd;
+  VecX exact_step_reset, exact_step_drag;  // signed, empty when not measured
   VecX held;  // 1 where the fit held the parameter at its initial value (not determined by the logs)
   std::array<double, kSignalCount> rms_before{}, rms_after{};
   double seconds = 0, smoothing = -1;
@@ -57,6 +58,7 @@ nlohmann::json toJson(const Fit& f) {
   return {{"truth", toJson(f.truth)},       {"value", toJson(f.value)},        {"std", toJson(f.std)},
           {"std_noise", toJson(f.std_noise)}, {"std_law", toJson(f.std_law)},
           {"std_start", toJson(f.std_start)},  {"std_exact", toJson(f.std_exact)}, {"std_pd", toJson(f.std_pd)},
+          {"exact_step_reset", toJson(f.exact_step_reset)}, {"exact_step_drag", toJson(f.exact_step_drag)},
           {"held", toJson(f.held)},  {"rms_before", f.rms_before},
           {"rms_after", f.rms_after},       {"seconds", f.seconds},            {"smoothing", f.smoothing},
           {"iterations", f.iterations},     {"termination", f.termination}};
@@ -73,6 +75,8 @@ Fit fitFromJson(const nlohmann::json& j) {
   // Fits written before these parts were measured have neither.
   f.std_exact = j.contains("std_exact") ? fromJson(j.at("std_exact")) : VecX::Zero(f.std.size());
   f.std_pd = j.contains("std_pd") ? fromJson(j.at("std_pd")) : VecX::Zero(f.std.size());
+  if (j.contains("exact_step_reset")) f.exact_step_reset = fromJson(j.at("exact_step_reset"));
+  if (j.contains("exact_step_drag")) f.exact_step_drag = fromJson(j.at("exact_step_drag"));
   f.held = fromJson(j.at("held"));
   f.rms_before = j.at("rms_before").get<std::array<double, kSignalCount>>();
   f.rms_after = j.at("rms_after").get<std::array<double, kSignalCount>>();
@@ -199,6 +203,7 @@ int runBenchIdentify(const BenchIdentifyArgs& args) {
           fit.value = s.x;
           fit.std.resize(P), fit.std_noise.resize(P), fit.std_law.resize(P), fit.std_start.resize(P), fit.held.resize(P);
           fit.std_exact.resize(P), fit.std_pd.resize(P);
+          fit.exact_step_reset = s.exact_step_reset, fit.exact_step_drag = s.exact_step_drag;
           for (int i = 0; i < P; ++i) {
             const ParameterEstimate& e = s.estimates[i];
             fit.std[i] = e.std, fit.std_noise[i] = e.std_noise, fit.std_law[i] = e.std_law, fit.std_start[i] = e.std_start;
