@@ -26,5 +26,6 @@ solver:
   loss: none
 # The robot obeys the exact contact law: the fit runs it smoothed over 0.5 mm, then 0.2 mm from
 # there (as ../identify/ident.yaml). A 2 mm start is no help on such logs: measured on this loop, its
-# 30 iterations lowered the cost by 1%. MuJoCo's logs want it (ident_mujoco.yaml).
-simulation: {dt: 0.001, contact_smoothing: [0.0005, 0.0002], anchor: drag}
+# 30 iterations lowered the cost by 1%. MuJoCo's logs want it (ident_mujoco.yaml). The kept fit is
+# fitted again under the explicit PD, and the servo law that explains the logs better is kept.
+simulation: {dt: 0.001, contact_smoothing: [0.0005, 0.0002], anchor: drag, pd: [implicit, explicit]}

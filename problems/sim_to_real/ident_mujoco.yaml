@@ -28,5 +28,6 @@ solver:
   max_iterations: 30
   fd_step: 1.0e-3
   loss: none
-# From smooth to sharp; the fit keeps the smoothing whose law explains the logs best.
-simulation: {dt: 0.001, contact_smoothing: [0.002, 0.0005, 0.0002], anchor: drag}
+# From smooth to sharp; the fit keeps the smoothing whose law explains the logs best, then the servo
+# law that does (MuJoCo's servo closes its loop on the measured state, as the explicit PD does).
+simulation: {dt: 0.001, contact_smoothing: [0.002, 0.0005, 0.0002], anchor: drag, pd: [implicit, explicit]}
