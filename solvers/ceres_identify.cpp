@@ -752,6 +752,17 @@ void measureExactLaw(const Model& model, const std::vector<ExperimentLog>& logs,
   for (int a = 0; a < n; ++a)
     if (set.params[free[a]].prior_sigma > 0) H(a, a) += std::pow(span[free[a]] / set.params[free[a]].prior_sigma, 2);
   const Eigen::LDLT<MatX> solve(H);
+  // The data's cost plus the priors', the objective the steps' gradient belongs to.
+  const auto fullCost = [&](const RolloutCache& c, const VecX& at_u) {
+    double sum = 0;
+    for (size_t e = 0; e < logs.size(); ++e) sum += 0.5 * c.r(static_cast<int>(e)).squaredNorm();
+    for (int a = 0; a < n; ++a) {
+      const ParameterDef& p = set.params[free[a]];
+      if (p.prior_sigma > 0)
+        sum += 0.5 * std::pow((p.lower + at_u[free[a]] * span[free[a]] - p.prior_mean) / p.prior_sigma, 2);
+    }
+    return sum;
+  };
   VecX largest = VecX::Zero(P);
   std::string costs;
   for (const AnchorMode anchor : {AnchorMode::Reset, AnchorMode::Drag}) {
@@ -773,12 +784,7 @@ void measureExactLaw(const Model& model, const std::vector<ExperimentLog>& logs,
     // Jacobian throughout (the exact law's own is rough at any finite-difference step). Each step
     // must lower the exact law's cost, or half of it must; at most kExactSteps, since the part is a
     // size, not a new fit.
-    const auto exactCost = [&](const RolloutCache& c) {
-      double sum = 0;
-      for (size_t e = 0; e < logs.size(); ++e) sum += 0.5 * c.r(static_cast<int>(e)).squaredNorm();
-      return sum;
-    };
-    const double cost = exactCost(ex);
+    const double cost = fullCost(ex, u);
     double at = cost;
     VecX uk = u;
     std::vector<VecX> rk;  // the exact law's residuals at uk
@@ -790,6 +796,10 @@ void measureExactLaw(const Model& model, const std::vector<ExperimentLog>& logs,
         const VecX dr = rk[e] - cache.r(static_cast<int>(e));
         for (int a = 0; a < n; ++a) g[a] += J.col(free[a]).dot(dr);
       }
+      // The priors pull back by what the steps so far moved (their gradient is linear in u).
+      for (int a = 0; a < n; ++a)
+        if (set.params[free[a]].prior_sigma > 0)
+          g[a] += std::pow(span[free[a]] / set.params[free[a]].prior_sigma, 2) * (uk[free[a]] - u[free[a]]);
       const VecX step = -solve.solve(g);
       bool moved = false;
       for (const double fraction : {1.0, 0.5}) {
@@ -798,8 +808,8 @@ void measureExactLaw(const Model& model, const std::vector<ExperimentLog>& logs,
         RolloutCache next(model, logs, set, exact, layout, pool);
         const bool fine = next.ensure(trial.data(), false);
         rollouts += next.rollouts();
-        if (fine && exactCost(next) < at) {
-          at = exactCost(next);
+        if (fine && fullCost(next, trial) < at) {
+          at = fullCost(next, trial);
           uk = trial;
           for (size_t e = 0; e < logs.size(); ++e) rk[e] = next.r(static_cast<int>(e));
           moved = true;
@@ -819,11 +829,10 @@ void measureExactLaw(const Model& model, const std::vector<ExperimentLog>& logs,
     std::snprintf(buf, sizeof buf, "%s%.6g -> %.6g with %s anchors", costs.empty() ? "" : ", ", cost, at, name);
     costs += buf;
   }
-  double kept_cost = 0;
-  for (size_t e = 0; e < logs.size(); ++e) kept_cost += 0.5 * cache.r(static_cast<int>(e)).squaredNorm();
+  const double kept_cost = fullCost(cache, u);
   char buf[120];
   std::snprintf(buf, sizeof buf, " (the kept law's %.6g)", kept_cost);
-  s.exact_note = "its cost at the fitted values, and after the chord steps: " + costs + buf;
+  s.exact_note = "its cost, priors included, at the fitted values and after the chord steps: " + costs + buf;
   s.exact_measured = true;
   s.rollouts += rollouts;
   for (int i = 0; i < P; ++i) {
