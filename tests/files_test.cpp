@@ -253,14 +253,17 @@ TEST(BundledFiles, TheUnitreeH1KneelsOnTheKneesItsOverlayAddsAndItsProblemsRead)
   EXPECT_LT(without.nvertex(), m.nvertex());
   const RestingPose fell = restOnFlatGround(without, "kneel", 0.05, 3.0);
   EXPECT_GT(std::abs(rotationVector(fell.root.R).y()), 1.0) << "without the knees it falls";
-  // With its legs' damping the stand is at rest within the 2 s that relative_to_start allows, and
-  // the problems place their goals at the goal postures' own heights.
-  const RestingPose stand = restOnFlatGround(m, "stand", 0, 2.0);
-  EXPECT_LT(stand.speed, 0.01);
+  // Under servo-stable gains the stand sways for some seconds after it is set down: the sit-down
+  // settles its start for longer than that, and the problems place their goals at the goal
+  // postures' own heights (a goal posture that still sways after 2 s gets 10 s).
+  const Problem sit = readProblem((kSource / "problems/unitree_h1/sit_down.yaml").string(), m);
+  EXPECT_LT(restOnFlatGround(m, "stand", 0, sit.start_settle_time).speed, 0.01);
   for (const auto& [problem, goal] : {std::pair<const char*, const char*>{"sit_down", "kneel"}, {"stand_up", "stand"}}) {
     SCOPED_TRACE(problem);
     const Problem p = readProblem((kSource / "problems/unitree_h1" / (std::string(problem) + ".yaml")).string(), m);
-    const RestingPose g = restOnFlatGround(m, goal, 0, 2.0);
+    RestingPose g = restOnFlatGround(m, goal, 0, 2.0);
+    if (g.speed >= 0.01) g = restOnFlatGround(m, goal, 0, 10.0);
+    EXPECT_LT(g.speed, 0.01);
     EXPECT_NEAR(p.goal_root.p.z(), g.root.p.z(), 1e-9);
   }
 }

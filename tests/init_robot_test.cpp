@@ -15,6 +15,7 @@
 
 #include "simplan/dynamics.hpp"
 #include "simplan/init_robot.hpp"
+#include "simplan/objective.hpp"
 #include "simplan/robot_loader.hpp"
 #include "simplan/settle.hpp"
 #include "simplan/simulator.hpp"
@@ -133,6 +134,7 @@ struct Shared {
   std::string name, urdf;
   std::vector<std::string> packages;  // NAME=DIR under ../shared/robots
   std::string skip;                   // why the robot cannot stand, when it cannot
+  std::string options = "";           // more init-robot options, each with its reason beside the robot
 };
 
 // Every robot in ../shared/robots: `simplan init-robot` writes an overlay that loads and, on its
@@ -146,7 +148,10 @@ TEST(InitRobot, EverySharedRobotGetsAnOverlayThatLoadsAndStands) {
       {"talos_full", "talos/urdf/talos_full_v2.urdf", {"talos_data=talos"}, ""},
       {"atlas_hull", "atlas/atlas/atlas_convex_hull.urdf", {"drake_models=atlas"}, ""},
       {"atlas_minimal", "atlas/atlas/atlas_minimal_contact.urdf", {"drake_models=atlas"}, ""},
-      {"h1", "unitree_h1/robots/h1_description/urdf/h1.urdf", {"h1_description=unitree_h1/robots/h1_description"}, ""},
+      // MuJoCo Menagerie's H1 armature: under the default floor (0.0198 kg m^2) the servo bound holds
+      // the ankles' kd so low that the stand still sways after 15 s.
+      {"h1", "unitree_h1/robots/h1_description/urdf/h1.urdf", {"h1_description=unitree_h1/robots/h1_description"}, "",
+       " --armature 0.1"},
       {"g1", "unitree_g1/robots/g1_description/g1_29dof_rev_1_0.urdf", {}, ""},
       {"berkeley", "berkeley_humanoid_lite_biped/data/urdf/berkeley_humanoid_lite_biped.urdf", {}, ""},
       {"icub", "icub/iCub/robots/iCubGazeboV2_7/model.urdf", {"iCub=icub/iCub"}, ""},
@@ -162,7 +167,7 @@ TEST(InitRobot, EverySharedRobotGetsAnOverlayThatLoadsAndStands) {
       continue;
     }
     const fs::path out = dir / (r.name + ".yaml");
-    std::string cmd = std::string(SIMPLAN_BINARY) + " init-robot " + shared + "/" + r.urdf + " --out " + out.string();
+    std::string cmd = std::string(SIMPLAN_BINARY) + " init-robot " + shared + "/" + r.urdf + " --out " + out.string() + r.options;
     for (const auto& p : r.packages) cmd += " --package-path " + p.substr(0, p.find('=')) + "=" + shared + "/" + p.substr(p.find('=') + 1);
     const test::CommandResult res = test::run(cmd);
     ASSERT_EQ(res.exit_code, 0) << res.output;
@@ -179,13 +184,29 @@ TEST(InitRobot, EverySharedRobotGetsAnOverlayThatLoadsAndStands) {
     reset(sim, d, q0, VecX::Zero(m.nv));
     Data fk(m);
     const double h0 = centerOfMass(m, fk, q0).z();
-    for (int k = 0; k < 5000; ++k) step(sim, d, stand);
+    for (int k = 0; k < 15000; ++k) step(sim, d, stand);
     ASSERT_TRUE(d.q.allFinite());
     EXPECT_GT(centerOfMass(m, fk, d.q).z(), 0.9 * h0);
-    // At rest, as a problem's start must be: a leg's kd damps the body it carries, not only its own
-    // subtree (H1 swayed at 0.04 m/s after 5 s when it did).
-    std::printf("%s: root speed %.4f m/s after 5 s\n", r.name.c_str(), d.v.head<3>().norm());
-    EXPECT_LT(d.v.head<3>().norm(), kRestSpeed) << "still moving after 5 s";
+    // At rest, as a problem's start must be after its settle time: a leg's kd damps the body it
+    // carries as far as the servo bound allows (H1 swayed at 0.04 m/s after 5 s when it damped only
+    // its own subtree). Under the bound iCub and Atlas take up to 10 s.
+    std::printf("%s: root speed %.4f m/s after 15 s\n", r.name.c_str(), d.v.head<3>().norm());
+    EXPECT_LT(d.v.head<3>().norm(), kRestSpeed) << "still moving after 15 s";
+    // And under explicit PD, the law of a servo that closes its loop once a step and of the MuJoCo
+    // replay: a kd past its stability bound chatters there and throws the robot over (G1's did).
+    SimOptions explicit_pd;
+    explicit_pd.implicit_pd = false;
+    const Simulator servo(m, Environment::flatGround(), explicit_pd);
+    SimData e(servo);
+    reset(servo, e, q0, VecX::Zero(m.nv));
+    double tilt = 0;
+    for (int k = 0; k < 3000; ++k) {
+      step(servo, e, stand);
+      tilt = std::max(tilt, std::acos(std::clamp(rootPose(e.q).R(2, 2), -1.0, 1.0)));
+    }
+    ASSERT_TRUE(e.q.allFinite()) << "explicit PD";
+    EXPECT_GT(centerOfMass(m, fk, e.q).z(), 0.9 * h0) << "explicit PD";
+    EXPECT_LT(tilt, 0.3) << "explicit PD";
     // Nor does it blow up when it falls onto whatever it meets first (dense mesh links included).
     EXPECT_FALSE(accuracy::simulate(accuracy::toppleScenario(m, 3.0), 1e-3).diverged);
   }

@@ -58,8 +58,18 @@ Feet findFeet(const Model& model, double tolerance = 0.01);
 struct GainOptions {
   double factor = 6;
   double armature_per_30kg = 0.01;  // [kg m^2]
+  double armature = 0;              // [kg m^2] the servos' own, when known; replaces the floor above
   double min_frequency = 5;  // [Hz]
   double zeta = 1;
+  // A servo closes its loop once per step dt, so its PD is explicit there: semi-implicit Euler on
+  // I q'' = -kp q - kd q' is stable for a + 2 b < 4 (a = kp dt^2 / I, b = kd dt / I), with I the
+  // inertia the joint meets with every other joint and the root free (the least it can meet); for
+  // the coupled robot, the largest generalized eigenvalue of (dt^2 Kp + 2 dt Kd, M) below 4. kd is
+  // held so that it stays below 4 `servo_margin`: the damping a standing leg's carried body asks for
+  // can exceed the bound many times, and MuJoCo (explicit PD) and a real servo at dt then chatter
+  // and fall where simplan's implicit PD does not.
+  double dt = 1e-3;            // [s] the servo period
+  double servo_margin = 0.5;
 };
 struct Gains {
   double kp = 0, kd = 0;
@@ -67,6 +77,8 @@ struct Gains {
   double inertia = 0;            // I [kg m^2], the armature included
   double carried_inertia = 0;    // I_c [kg m^2]: what a leg joint swings standing, beside I
   double armature = 0;           // to add to the model's [kg m^2]
+  double free_inertia = 0;       // [kg m^2] what the joint meets with every other joint and the root free
+  double kd_wanted = 0;          // kd before the servo bound; kd < kd_wanted where it held kd
   bool on_leg = false;           // on a chain from the root to a foot
 };
 std::vector<Gains> servoGains(const Model& model, const Feet& feet, const GainOptions& options = {});

@@ -119,10 +119,18 @@ std::string overlayText(const Model& m, const InitRobotArgs& args, const Guesses
   y << "\n# kp = max(" << num(g.gain_factor) << " m g l, I (2 pi 5 Hz)^2), kd = 2 sqrt(kp I) (critically damped):\n"
     << "# m g l is the gravity torque per radian the joint meets standing (a leg joint carries the robot\n"
     << "# above it, any other joint its own subtree), I its joint-space inertia at the zero posture;\n"
-    << "# kd damps I and, on a leg, the inertia of the part it carries standing (m r^2, 'carried').\n"
-    << "# armature: URDF has no field for it; 0.01 kg m^2 per 30 kg of robot stands in for a servo's\n"
-    << "# reflected rotor inertia (a 1e-5 kg m^2 rotor geared 30:1) and keeps light links (hands) stable\n"
-    << "# against contact sized for the robot's weight. Put your servos' own values.\n"
+    << "# kd damps I and, on a leg, the inertia of the part it carries standing (m r^2, 'carried'),\n"
+    << "# but is held where servos closing their loops every 1 ms stay stable with half a margin\n"
+    << "# (the largest generalized eigenvalue of (dt^2 Kp + 2 dt Kd, M) at most 2; I free is the inertia\n"
+    << "# a joint meets with every other joint and the root free; 'held from' gives the kd it wanted):\n"
+    << "# MuJoCo's PD and a real servo are explicit at dt, and past the bound they chatter and fall.\n"
+    << (args.armature > 0
+            ? "# armature: URDF has no field for it; " + num(args.armature) +
+                  " kg m^2 (--armature) on every joint without one, the servos' reflected rotor inertia.\n"
+            : std::string("# armature: URDF has no field for it; 0.01 kg m^2 per 30 kg of robot stands in for a servo's\n"
+                          "# reflected rotor inertia (a 1e-5 kg m^2 rotor geared 30:1) and keeps light links (hands) stable\n"
+                          "# against contact sized for the robot's weight. Put your servos' own values (--armature):\n"
+                          "# the servo bound on kd grows with them.\n"))
     << "joints:\n";
   for (int j = 0; j < m.nj(); ++j) {
     const Joint& jt = m.joints[j];
@@ -131,6 +139,7 @@ std::string overlayText(const Model& m, const InitRobotArgs& args, const Guesses
       << (G.armature > 0 ? "armature: " + num(G.armature) + ", " : std::string()) << "kp: " << num(G.kp, 4)
       << ", kd: " << num(G.kd, 3) << "}    # " << (G.on_leg ? "leg, " : "") << "m g l " << num(G.gravity_stiffness)
       << ", I " << num(G.inertia) << (G.carried_inertia > 0 ? ", carried " + num(G.carried_inertia) : std::string())
+      << (G.kd < G.kd_wanted ? ", kd held from " + num(G.kd_wanted, 3) + " (I free " + num(G.free_inertia) + ")" : std::string())
       << (std::isfinite(jt.effort_limit) ? ", effort limit " + num(jt.effort_limit) : "")
       << "\n";
   }
@@ -193,6 +202,7 @@ int runInitRobot(const InitRobotArgs& args) {
   for (int attempt = 0; attempt < 4; ++attempt) {
     init::GainOptions o;
     o.factor *= std::pow(2.0, attempt);
+    o.armature = args.armature;
     g.gain_factor = o.factor;
     g.gains = init::servoGains(m, g.feet, o);
     writeFileAtomically(trial.string(), overlayText(m, args, g, out));

@@ -114,6 +114,7 @@ struct InitRobotArgs {
   RobotArgs robot;   // the URDF
   std::string out;   // NAME.yaml
   double seconds = 5.0;  // of PD hold in the standing check
+  double armature = 0;   // [kg m^2] the servos' reflected rotor inertia; 0: a floor scaled by the mass
 };
 int runInitRobot(const InitRobotArgs& args);
 

@@ -52,6 +52,10 @@ int main(int argc, char** argv) {
   addRobotOptions(init_cmd, initr.robot, false);
   init_cmd->add_option("--out", initr.out, "the overlay to write (NAME.yaml)")->required();
   init_cmd->add_option("--seconds", initr.seconds, "PD hold of the standing check [s]")->check(CLI::PositiveNumber);
+  init_cmd->add_option("--armature", initr.armature,
+                       "the servos' reflected rotor inertia [kg m^2] on joints whose URDF has none "
+                       "(default: 0.01 per 30 kg of robot)")
+      ->check(CLI::PositiveNumber);
 
   simplan::cli::SimArgs sim;
   auto* sim_cmd = app.add_subcommand("sim", "simulate under PD control and write the trajectory CSV");

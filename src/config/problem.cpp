@@ -20,6 +20,7 @@ using config::toVec3;
 
 // How long relative_to_start holds each posture before reading where it rests, as `simplan settle`.
 constexpr double kRestSeconds = 2.0;
+constexpr double kGoalRestSeconds = 10.0;
 
 double positive(const YamlReader& r, const YAML::Node& n, const std::string& key) {
   const double v = r.toDouble(n, key);
@@ -88,20 +89,29 @@ Pose goalRelativeToStart(const YamlReader& r, const YAML::Node& rel, const Model
     r.fail(rel, key, "align: feet needs the overlay's feet (feet: {left, right}); or align: root");
   SimOptions sim = p.sim;
   sim.self_collision_every = 0;  // the counts do not move the robot
-  const RestingPose start = settlePosture(m, p.environment, sim, p.start_joints, p.start_pitch, 0, kRestSeconds);
-  const RestingPose goal = settlePosture(m, p.environment, sim, p.goal_joints, 0, 0, kRestSeconds);
-  const auto atRest = [&](const RestingPose& rp, const char* which) {
+  // The start is where the rollouts begin, after the problem's own settle time when that is longer.
+  const double start_seconds = std::max(kRestSeconds, p.start_settle_time);
+  const RestingPose start = settlePosture(m, p.environment, sim, p.start_joints, p.start_pitch, 0, start_seconds);
+  // The goal only says where the root would rest: a posture that still sways after 2 s gets up to
+  // kGoalRestSeconds to come to rest.
+  RestingPose goal = settlePosture(m, p.environment, sim, p.goal_joints, 0, 0, kRestSeconds);
+  double goal_seconds = kRestSeconds;
+  if (!goal.atRest()) {
+    goal_seconds = kGoalRestSeconds;
+    goal = settlePosture(m, p.environment, sim, p.goal_joints, 0, 0, goal_seconds);
+  }
+  const auto atRest = [&](const RestingPose& rp, const char* which, double seconds) {
     if (!rp.atRest()) {
       char why[160];
-      std::snprintf(why, sizeof why, "the %s posture is not at rest after %.0f s on the problem's ground (root speed %.2g m/s)",
-                    which, kRestSeconds, rp.speed);
+      std::snprintf(why, sizeof why, "the %s posture is not at rest after %.3g s on the problem's ground (root speed %.2g m/s)",
+                    which, seconds, rp.speed);
       r.fail(rel, key, why);
     }
     if (off.under_support && !std::isfinite(rp.supportMiddle()))
       r.fail(rel, key, std::string("in the ") + which + " posture no foot touches the ground: use align: root");
   };
-  atRest(start, "start");
-  atRest(goal, "goal");
+  atRest(start, "start", start_seconds);
+  atRest(goal, "goal", goal_seconds);
   return goalUnderStart(start, goal, off);
 }
 

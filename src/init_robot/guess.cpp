@@ -9,6 +9,7 @@
 #include <set>
 #include <string>
 #include <vector>
+#include <Eigen/Eigenvalues>
 
 #include "simplan/dynamics.hpp"
 #include "simplan/init_robot.hpp"
@@ -191,6 +192,15 @@ std::vector<Gains> servoGains(const Model& model, const Feet& feet, const GainOp
       }
   }
 
+  // The inertia each servo meets when every other joint (and the root) is free to move: the lowest it
+  // can meet, so the one its explicit loop must stay stable against. M with the armature to be added.
+  MatX Ma = M;
+  for (int j = 0; j < model.nj(); ++j) {
+    const Joint& jt = model.joints[j];
+    Ma(jt.v_index, jt.v_index) += jt.armature > 0 ? 0.0 : o.armature > 0 ? o.armature : o.armature_per_30kg * mass[0] / 30;
+  }
+  const MatX Minv = Ma.ldlt().solve(MatX::Identity(Ma.rows(), Ma.cols()));
+
   std::vector<Gains> out(model.nj());
   for (int j = 0; j < model.nj(); ++j) {
     const Joint& jt = model.joints[j];
@@ -209,7 +219,7 @@ std::vector<Gains> servoGains(const Model& model, const Feet& feet, const GainOp
     const Vec3 c = m > 0 ? Vec3(first / m) : d.oMj[b].p;
     // A prismatic joint's "per radian" is per 1 cm of sag.
     G.gravity_stiffness = jt.type == JointType::Prismatic ? m * g / 0.01 : m * g * (c - d.oMj[b].p).norm();
-    G.armature = jt.armature > 0 ? 0.0 : o.armature_per_30kg * mass[0] / 30;
+    G.armature = jt.armature > 0 ? 0.0 : o.armature > 0 ? o.armature : o.armature_per_30kg * mass[0] / 30;
     G.inertia = M(jt.v_index, jt.v_index) + G.armature;
     const double w = 2 * std::numbers::pi * o.min_frequency;
     G.kp = std::max(o.factor * G.gravity_stiffness, G.inertia * w * w);
@@ -219,8 +229,39 @@ std::vector<Gains> servoGains(const Model& model, const Feet& feet, const GainOp
       const Vec3 r = c - d.oMj[b].p, axis = d.oMj[b].R.col(2);
       G.carried_inertia = m * (r - r.dot(axis) * axis).squaredNorm();
     }
-    G.kd = 2 * o.zeta * std::sqrt(G.kp * (G.inertia + G.carried_inertia));
+    G.kd_wanted = 2 * o.zeta * std::sqrt(G.kp * (G.inertia + G.carried_inertia));
+    G.free_inertia = 1 / Minv(jt.v_index, jt.v_index);
   }
+  // The servos are coupled through M, so each joint's own bound (a + 2 b < 4 at its free inertia) is
+  // not enough: the loop's modes are the generalized eigenvectors of (dt^2 Kp + 2 dt Kd, M), and the
+  // largest eigenvalue must stay below 4 servo_margin. Each kd is held to a fraction c of its own
+  // bound, c the largest that keeps the coupled bound (bisection; c = 1 is the joints' own bounds).
+  const auto held = [&](double c) {
+    std::vector<double> kd(out.size());
+    for (size_t j = 0; j < out.size(); ++j) {
+      const Gains& G = out[j];
+      const double a = G.kp * o.dt * o.dt / G.free_inertia;
+      kd[j] = std::min(G.kd_wanted, std::max(0.0, c * (4 - a) * G.free_inertia / (2 * o.dt)));
+    }
+    return kd;
+  };
+  const auto largestMode = [&](const std::vector<double>& kd) {
+    MatX S = MatX::Zero(Ma.rows(), Ma.cols());
+    for (int j = 0; j < model.nj(); ++j) {
+      const int v = model.joints[j].v_index;
+      S(v, v) = out[j].kp * o.dt * o.dt + 2 * o.dt * kd[j];
+    }
+    const Eigen::GeneralizedSelfAdjointEigenSolver<MatX> eig(S, Ma, Eigen::EigenvaluesOnly);
+    return eig.eigenvalues().maxCoeff();
+  };
+  double lo = 0, hi = 1;
+  if (largestMode(held(hi)) <= 4 * o.servo_margin) lo = hi;
+  for (int it = 0; it < 30 && hi - lo > 1e-3; ++it) {
+    const double c = 0.5 * (lo + hi);
+    (largestMode(held(c)) <= 4 * o.servo_margin ? lo : hi) = c;
+  }
+  const std::vector<double> kd = held(lo);
+  for (size_t j = 0; j < out.size(); ++j) out[j].kd = kd[j];
   return out;
 }
 
