@@ -8,7 +8,7 @@ robot: ../robots/unitree_h1/unitree_h1.yaml
 
 start:
   posture: stand
-  settle_time: 0.5
+  settle_time: 8.0    # H1 under servo-stable gains sways for about 6 s after it is set down (docs/new-robot.md)
 
 goal:
   posture: kneel
