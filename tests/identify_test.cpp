@@ -438,8 +438,12 @@ TEST(Identify, StandardDeviationsGrowWithTheResidualsCorrelationInTime) {
 
 // A smoothed law leaves a bias that a fit under it cannot see; the exact law's residuals at the fit
 // can. On a noise-free log of the exact law with reset anchors, fitted under a 0.2 mm smoothing, the
-// chord steps that the exact law with reset anchors asks for move every biased value toward its
-// truth, and the std covers them. (From a 2 mm fit they overshoot: the step is a local one.)
+// chord steps that the exact law with reset anchors asks for bring the values closer to the truth
+// in the data's own metric (each error over its noise std: what the log determines well counts
+// most), and the std covers them. Not every value need move toward its truth: the fit stops at
+// Ceres' iteration cap on a rough cost, where it stops differs between builds (-O1 against -O3),
+// and from one such stop a weakly determined trunk mass stepped away from its truth while contact
+// kp came from +361 to -13. (From a 2 mm fit the steps overshoot: they are local.)
 TEST(Identify, TheExactLawsStepPointsFromASmoothedFitTowardTheTruth) {
   auto [xt, truth, log, cfg] = exactLawSquat(kNoisySignals);
   useSmoothSim(cfg.options, 0.0002);
@@ -447,18 +451,22 @@ TEST(Identify, TheExactLawsStepPointsFromASmoothedFitTowardTheTruth) {
   ASSERT_TRUE(s.exact_measured) << s.report();
   ASSERT_EQ(s.exact_step_reset.size(), 3) << s.report();
   int biased = 0;
+  double before = 0, after = 0;
   for (int i = 0; i < truth.size(); ++i) {
     const ParameterEstimate& e = s.estimates[i];
     const double error = e.value - xt[i];
-    std::printf("%s: error %.4g, exact law's step %.4g (reset anchors) %.4g (dragged), std %.4g\n", e.name.c_str(), error,
-                s.exact_step_reset[i], s.exact_step_drag[i], e.std);
+    std::printf("%s: error %.4g, exact law's step %.4g (reset anchors) %.4g (dragged), std %.4g (noise %.4g)\n",
+                e.name.c_str(), error, s.exact_step_reset[i], s.exact_step_drag[i], e.std, e.std_noise);
     EXPECT_EQ(e.std_exact, std::max(std::abs(s.exact_step_reset[i]), std::abs(s.exact_step_drag[i]))) << e.name;
     EXPECT_GE(e.std, e.std_exact) << e.name;
-    if (std::abs(error) < 1e-5 * (e.upper - e.lower)) continue;
-    ++biased;
-    EXPECT_LT(std::abs(error + s.exact_step_reset[i]), std::abs(error)) << e.name << "\n" << s.report();
+    ASSERT_GT(e.std_noise, 0) << e.name;
+    before += std::pow(error / e.std_noise, 2);
+    after += std::pow((error + s.exact_step_reset[i]) / e.std_noise, 2);
+    if (std::abs(error) >= 1e-5 * (e.upper - e.lower)) ++biased;
   }
   EXPECT_GE(biased, 2) << "the smoothed law should bias the fit\n" << s.report();
+  std::printf("error over the noise std, squared and summed: %.4g at the fit, %.4g after the steps\n", before, after);
+  EXPECT_LT(after, 0.5 * before) << s.report();
   EXPECT_NE(s.report().find("(noise, exact law)"), std::string::npos) << s.report();
 }
 

@@ -99,6 +99,50 @@ TEST(InitRobot, GainsScaleWithTheWeightEachJointCarries) {
   EXPECT_EQ(legs, 12);
 }
 
+// The servo bound, checked by simulation: biped12 floating free without gravity, each joint set off
+// by 0.1 rad and held at zero by explicit PD (a servo closing its loop every 1 ms). Under the bounded
+// kd every joint settles; under the kd that the carried bodies ask for it blows up. And where kp
+// alone breaks the bound (a 30 ms servo), kd is left as wanted and servo_mode says so.
+TEST(InitRobot, HeldKdKeepsExplicitServosStableWhereTheWantedKdIsNot) {
+  Model m = bare(bundledUrdf("biped12"));
+  const init::Feet feet = init::findFeet(m);
+  const auto gains = init::servoGains(m, feet);
+  int held = 0;
+  for (const auto& g : gains) held += g.kd < g.kd_wanted;
+  ASSERT_GT(held, 0) << "nothing to check: no kd was held";
+  EXPECT_LE(gains.front().servo_mode, 2 + 1e-2);
+  const auto run = [&](bool bounded) {
+    Model r = m;
+    r.gravity.setZero();
+    for (int j = 0; j < r.nj(); ++j) {
+      r.joints[j].armature += gains[j].armature;
+      r.joints[j].kp = gains[j].kp;
+      r.joints[j].kd = bounded ? gains[j].kd : gains[j].kd_wanted;
+      r.joints[j].damping = 0;
+    }
+    r.finalize();
+    SimOptions o;
+    o.implicit_pd = false;
+    const Simulator sim(r, Environment{}, o);
+    SimData d(sim);
+    VecX q = r.neutral();
+    for (int j = 0; j < r.nj(); ++j) q[r.joints[j].q_index] += 0.1;
+    reset(sim, d, q, VecX::Zero(r.nv));
+    const VecX zero = VecX::Zero(r.nj());
+    for (int k = 0; k < 2000 && d.q.allFinite(); ++k) step(sim, d, zero);
+    double worst = d.q.allFinite() ? 0 : INFINITY;
+    for (int j = 0; d.q.allFinite() && j < r.nj(); ++j) worst = std::max(worst, std::abs(d.q[r.joints[j].q_index]));
+    return worst;
+  };
+  EXPECT_LT(run(true), 1e-3) << "bounded kd: a joint still off after 2 s";
+  EXPECT_GT(run(false), 0.1) << "the wanted kd did not blow up: the bound is not what held it";
+  init::GainOptions slow;
+  slow.dt = 0.03;
+  const auto past = init::servoGains(m, feet, slow);
+  EXPECT_GT(past.front().servo_mode, 4);
+  for (const auto& g : past) EXPECT_EQ(g.kd, g.kd_wanted);
+}
+
 // The command on a bundled robot's bare URDF (its hand-written overlay lies beside it and must not be
 // read): the overlay it writes loads, says at its top that the robot stands, and gives every joint
 // gains, every off-plane joint a partner, and the feet the hand-written overlay names.

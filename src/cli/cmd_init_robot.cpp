@@ -77,6 +77,13 @@ StandCheck checkStand(const Model& m, double seconds) {
   return c;
 }
 
+// What the servo bound came to: stable below 4 (init::GainOptions), held at 2 where kd allows.
+std::string servoCheck(double mode) {
+  return mode < 4 ? "Servos: under explicit PD at 1 ms the gains' largest mode is " + num(mode, 3) + " of the bound 4 (stable)"
+                  : "SERVOS NOT STABLE under explicit PD at 1 ms: the gains' largest mode is " + num(mode, 3) +
+                        " of the bound 4, kp alone past it; lower kp, or give the servos' armature (--armature)";
+}
+
 struct Guesses {
   std::vector<init::MirrorPair> mirror;
   init::Feet feet;
@@ -99,6 +106,7 @@ std::string overlayText(const Model& m, const InitRobotArgs& args, const Guesses
     << "# Every value is a guess, and the comment beside it says what it was based on. Check them.\n";
   if (m.floating_base)
     y << (g.stand.stands ? "# Checked: holding `stand` on flat ground, " : "# NOT STANDING: ") << g.stand.what << ".\n";
+  if (!g.gains.empty()) y << "# " << servoCheck(g.gains.front().servo_mode) << ".\n";
   y << "urdf: " << fs::relative(fs::absolute(args.robot.robot), dir).string() << "\n";
   if (!args.robot.package_paths.empty()) {
     y << "package_paths:\n";
@@ -231,6 +239,7 @@ int runInitRobot(const InitRobotArgs& args) {
     }
     g.stand = checkStand(fitted, args.seconds);
     say("gains at " + num(o.factor) + " m g l: " + (g.stand.stands ? "stands" : "does not stand") + "; " + g.stand.what);
+    if (!g.gains.empty()) say(servoCheck(g.gains.front().servo_mode));
     if (g.stand.stands) break;
   }
   writeFileAtomically(trial.string(), overlayText(m, args, g, out));

@@ -256,12 +256,19 @@ std::vector<Gains> servoGains(const Model& model, const Feet& feet, const GainOp
   };
   double lo = 0, hi = 1;
   if (largestMode(held(hi)) <= 4 * o.servo_margin) lo = hi;
+  // When kp alone breaks the bound no kd can mend it: kd stays as wanted, and servo_mode says so.
+  else if (largestMode(held(0)) > 4 * o.servo_margin) lo = hi = -1;
   for (int it = 0; it < 30 && hi - lo > 1e-3; ++it) {
     const double c = 0.5 * (lo + hi);
     (largestMode(held(c)) <= 4 * o.servo_margin ? lo : hi) = c;
   }
-  const std::vector<double> kd = held(lo);
-  for (size_t j = 0; j < out.size(); ++j) out[j].kd = kd[j];
+  std::vector<double> kd(out.size());
+  if (lo < 0)
+    for (size_t j = 0; j < out.size(); ++j) kd[j] = out[j].kd_wanted;
+  else
+    kd = held(lo);
+  const double mode = largestMode(kd);
+  for (size_t j = 0; j < out.size(); ++j) out[j].kd = kd[j], out[j].servo_mode = mode;
   return out;
 }
 
