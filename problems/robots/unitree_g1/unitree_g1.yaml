@@ -1,6 +1,7 @@
 # g1_29dof_rev_1_0: robot overlay written by `simplan init-robot` on 2026-12-24 (format: docs/robot-overlay.md).
 # Every value is a guess, and the comment beside it says what it was based on. Check them.
 # Checked: holding `stand` on flat ground, over 5 s of PD hold the centre of mass sank to 99.6% of its start height and the root tilted at most 0.014 rad; at the end the root was at rest.
+# Servos: under explicit PD at 1 ms the gains' largest mode is 2 of the bound 4 (stable).
 # Tuned by hand after init-robot (the only change): a `kneel` posture, found by settling a grid of
 # 150 hip, knee and ankle pitch angles (`simplan settle --json`) and keeping the one that comes to rest
 # upright and stays so when placed pitched by +-0.1 rad; docs/new-robot.md tells how. The armature

@@ -1,6 +1,7 @@
 # h1_description: robot overlay written by `simplan init-robot` on 2026-12-24 (format: docs/robot-overlay.md).
 # Every value is a guess, and the comment beside it says what it was based on. Check them.
 # Checked: holding `stand` on flat ground, over 5 s of PD hold the centre of mass sank to 99.7% of its start height and the root tilted at most 0.053 rad; at the end the root still moved at 0.02 m/s (swaying, not at rest).
+# Servos: under explicit PD at 1 ms the gains' largest mode is 2 of the bound 4 (stable).
 # Made with `simplan init-robot h1.urdf --armature 0.1`: MuJoCo Menagerie's H1 gives every joint
 # 0.1 kg m^2 of armature, and init-robot's servo bound on kd grows with it (docs/new-robot.md).
 # Tuned by hand after init-robot: H1's collision model is one cylinder in the middle of each thigh
