@@ -749,8 +749,11 @@ void measureExactLaw(const Model& model, const std::vector<ExperimentLog>& logs,
     for (int a = 0; a < n; ++a)
       for (int b = 0; b < n; ++b) H(a, b) += J.col(free[a]).dot(J.col(free[b]));
   }
+  // The priors' curvature in the unit box (0 without a prior): in H, and in the steps' gradient.
+  VecX prior_h = VecX::Zero(n);
   for (int a = 0; a < n; ++a)
-    if (set.params[free[a]].prior_sigma > 0) H(a, a) += std::pow(span[free[a]] / set.params[free[a]].prior_sigma, 2);
+    if (set.params[free[a]].prior_sigma > 0) prior_h[a] = std::pow(span[free[a]] / set.params[free[a]].prior_sigma, 2);
+  H.diagonal() += prior_h;
   const Eigen::LDLT<MatX> solve(H);
   // The data's cost plus the priors', the objective the steps' gradient belongs to.
   const auto fullCost = [&](const RolloutCache& c, const VecX& at_u) {
@@ -797,9 +800,7 @@ void measureExactLaw(const Model& model, const std::vector<ExperimentLog>& logs,
         for (int a = 0; a < n; ++a) g[a] += J.col(free[a]).dot(dr);
       }
       // The priors pull back by what the steps so far moved (their gradient is linear in u).
-      for (int a = 0; a < n; ++a)
-        if (set.params[free[a]].prior_sigma > 0)
-          g[a] += std::pow(span[free[a]] / set.params[free[a]].prior_sigma, 2) * (uk[free[a]] - u[free[a]]);
+      for (int a = 0; a < n; ++a) g[a] += prior_h[a] * (uk[free[a]] - u[free[a]]);
       const VecX step = -solve.solve(g);
       bool moved = false;
       for (const double fraction : {1.0, 0.5}) {

@@ -192,13 +192,14 @@ std::vector<Gains> servoGains(const Model& model, const Feet& feet, const GainOp
       }
   }
 
+  // The armature to add where the URDF gives none: the servos' own when known, else a floor.
+  const auto addedArmature = [&](const Joint& jt) {
+    return jt.armature > 0 ? 0.0 : o.armature > 0 ? o.armature : o.armature_per_30kg * mass[0] / 30;
+  };
   // The inertia each servo meets when every other joint (and the root) is free to move: the lowest it
   // can meet, so the one its explicit loop must stay stable against. M with the armature to be added.
   MatX Ma = M;
-  for (int j = 0; j < model.nj(); ++j) {
-    const Joint& jt = model.joints[j];
-    Ma(jt.v_index, jt.v_index) += jt.armature > 0 ? 0.0 : o.armature > 0 ? o.armature : o.armature_per_30kg * mass[0] / 30;
-  }
+  for (const Joint& jt : model.joints) Ma(jt.v_index, jt.v_index) += addedArmature(jt);
   const MatX Minv = Ma.ldlt().solve(MatX::Identity(Ma.rows(), Ma.cols()));
 
   std::vector<Gains> out(model.nj());
@@ -219,7 +220,7 @@ std::vector<Gains> servoGains(const Model& model, const Feet& feet, const GainOp
     const Vec3 c = m > 0 ? Vec3(first / m) : d.oMj[b].p;
     // A prismatic joint's "per radian" is per 1 cm of sag.
     G.gravity_stiffness = jt.type == JointType::Prismatic ? m * g / 0.01 : m * g * (c - d.oMj[b].p).norm();
-    G.armature = jt.armature > 0 ? 0.0 : o.armature > 0 ? o.armature : o.armature_per_30kg * mass[0] / 30;
+    G.armature = addedArmature(jt);
     G.inertia = M(jt.v_index, jt.v_index) + G.armature;
     const double w = 2 * std::numbers::pi * o.min_frequency;
     G.kp = std::max(o.factor * G.gravity_stiffness, G.inertia * w * w);
@@ -254,19 +255,20 @@ std::vector<Gains> servoGains(const Model& model, const Feet& feet, const GainOp
     const Eigen::GeneralizedSelfAdjointEigenSolver<MatX> eig(S, Ma, Eigen::EigenvaluesOnly);
     return eig.eigenvalues().maxCoeff();
   };
-  double lo = 0, hi = 1;
-  if (largestMode(held(hi)) <= 4 * o.servo_margin) lo = hi;
-  // When kp alone breaks the bound no kd can mend it: kd stays as wanted, and servo_mode says so.
-  else if (largestMode(held(0)) > 4 * o.servo_margin) lo = hi = -1;
-  for (int it = 0; it < 30 && hi - lo > 1e-3; ++it) {
-    const double c = 0.5 * (lo + hi);
-    (largestMode(held(c)) <= 4 * o.servo_margin ? lo : hi) = c;
-  }
-  std::vector<double> kd(out.size());
-  if (lo < 0)
-    for (size_t j = 0; j < out.size(); ++j) kd[j] = out[j].kd_wanted;
-  else
+  const double bound = 4 * o.servo_margin;
+  std::vector<double> kd;
+  if (largestMode(held(0)) > bound) {
+    // kp alone breaks the bound, and no kd can mend it: kd stays as wanted, and servo_mode says so.
+    for (const Gains& G : out) kd.push_back(G.kd_wanted);
+  } else {
+    double lo = 0, hi = 1;
+    if (largestMode(held(hi)) <= bound) lo = hi;
+    for (int it = 0; it < 30 && hi - lo > 1e-3; ++it) {
+      const double c = 0.5 * (lo + hi);
+      (largestMode(held(c)) <= bound ? lo : hi) = c;
+    }
     kd = held(lo);
+  }
   const double mode = largestMode(kd);
   for (size_t j = 0; j < out.size(); ++j) out[j].kd = kd[j], out[j].servo_mode = mode;
   return out;
