@@ -427,9 +427,10 @@ void contactForces(const Simulator& sim, SimData& d) {
             stretch -= n.dot(stretch) * n;
             const Vec3 vt = vel - vn * n;
             Vec3 ft = -cp.kp_h * stretch - cp.kd_h * vt;
-            const double cap = cp.mu * fn, mag = ft.norm();
-            if (mag > cap) {
-              ft *= cap / mag;
+            // Squared magnitudes: a sticking vertex, the common case, needs no square root.
+            const double cap = cp.mu * fn, mag2 = ft.squaredNorm();
+            if (mag2 > cap * cap) {
+              ft *= cap / std::sqrt(mag2);
               ++s.sliding;
               if (drag && cp.kp_h > 0)
                 d.anchor[i] = x + ft / cp.kp_h;  // spring force at the anchor equals the cap
