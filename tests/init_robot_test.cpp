@@ -85,7 +85,7 @@ TEST(InitRobot, GainsScaleWithTheWeightEachJointCarries) {
   for (Body& b : heavy.bodies) b.mass *= 2, b.inertia *= 2;
   heavy.finalize();
   const init::Feet feet = init::findFeet(m);
-  const auto g1 = init::servoGains(m, feet), g2 = init::servoGains(heavy, feet);
+  const auto g1 = init::servoGains(m, feet).joints, g2 = init::servoGains(heavy, feet).joints;
   int legs = 0;
   for (int j = 0; j < m.nj(); ++j) {
     EXPECT_NEAR(g2[j].gravity_stiffness, 2 * g1[j].gravity_stiffness, 1e-9 * g1[j].gravity_stiffness) << m.joints[j].name;
@@ -106,11 +106,12 @@ TEST(InitRobot, GainsScaleWithTheWeightEachJointCarries) {
 TEST(InitRobot, HeldKdKeepsExplicitServosStableWhereTheWantedKdIsNot) {
   Model m = bare(bundledUrdf("biped12"));
   const init::Feet feet = init::findFeet(m);
-  const auto gains = init::servoGains(m, feet);
+  const init::ServoGains servo = init::servoGains(m, feet);
+  const auto& gains = servo.joints;
   int held = 0;
   for (const auto& g : gains) held += g.kd < g.kd_wanted;
   ASSERT_GT(held, 0) << "nothing to check: no kd was held";
-  EXPECT_LE(gains.front().servo_mode, 2 + 1e-2);
+  EXPECT_LE(servo.servo_mode, 2 + 1e-2);
   const auto run = [&](bool bounded) {
     Model r = m;
     r.gravity.setZero();
@@ -138,9 +139,10 @@ TEST(InitRobot, HeldKdKeepsExplicitServosStableWhereTheWantedKdIsNot) {
   EXPECT_GT(run(false), 0.1) << "the wanted kd did not blow up: the bound is not what held it";
   init::GainOptions slow;
   slow.dt = 0.03;
-  const auto past = init::servoGains(m, feet, slow);
-  EXPECT_GT(past.front().servo_mode, 4);
-  for (const auto& g : past) EXPECT_EQ(g.kd, g.kd_wanted);
+  const init::ServoGains past = init::servoGains(m, feet, slow);
+  EXPECT_GT(past.servo_mode, 4);
+  EXPECT_EQ(past.dt, slow.dt);
+  for (const auto& g : past.joints) EXPECT_EQ(g.kd, g.kd_wanted);
 }
 
 // The command on a bundled robot's bare URDF (its hand-written overlay lies beside it and must not be

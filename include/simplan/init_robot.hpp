@@ -79,9 +79,14 @@ struct Gains {
   double armature = 0;           // to add to the model's [kg m^2]
   double free_inertia = 0;       // [kg m^2] what the joint meets with every other joint and the root free
   double kd_wanted = 0;          // kd before the servo bound; kd < kd_wanted where it held kd
-  double servo_mode = 0;         // the robot's largest mode of (dt^2 Kp + 2 dt Kd, M); stable below 4
   bool on_leg = false;           // on a chain from the root to a foot
 };
-std::vector<Gains> servoGains(const Model& model, const Feet& feet, const GainOptions& options = {});
+// Every joint's gains, and what the servo bound came to for the robot as a whole.
+struct ServoGains {
+  std::vector<Gains> joints;  // (nj)
+  double servo_mode = 0;      // the largest mode of (dt^2 Kp + 2 dt Kd, M); stable below 4
+  double dt = 0;              // [s] the servo period it was taken at (GainOptions::dt)
+};
+ServoGains servoGains(const Model& model, const Feet& feet, const GainOptions& options = {});
 
 }  // namespace simplan::init

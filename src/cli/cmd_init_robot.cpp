@@ -78,16 +78,16 @@ StandCheck checkStand(const Model& m, double seconds) {
 }
 
 // What the servo bound came to: stable below 4 (init::GainOptions), held at 2 where kd allows.
-std::string servoCheck(double mode) {
-  return mode < 4 ? "Servos: under explicit PD at 1 ms the gains' largest mode is " + num(mode, 3) + " of the bound 4 (stable)"
-                  : "SERVOS NOT STABLE under explicit PD at 1 ms: the gains' largest mode is " + num(mode, 3) +
-                        " of the bound 4, kp alone past it; lower kp, or give the servos' armature (--armature)";
+std::string servoCheck(const init::ServoGains& g) {
+  const std::string at = "under explicit PD at " + num(1e3 * g.dt) + " ms the gains' largest mode is " + num(g.servo_mode, 3);
+  return g.servo_mode < 4 ? "Servos: " + at + " of the bound 4 (stable)"
+                          : "SERVOS NOT STABLE " + at + " of the bound 4, kp alone past it; lower kp, or give the servos' armature (--armature)";
 }
 
 struct Guesses {
   std::vector<init::MirrorPair> mirror;
   init::Feet feet;
-  std::vector<init::Gains> gains;
+  init::ServoGains gains;
   double gain_factor = 0;
   bool drop_mirror = false;
   std::string mirror_error;
@@ -106,7 +106,7 @@ std::string overlayText(const Model& m, const InitRobotArgs& args, const Guesses
     << "# Every value is a guess, and the comment beside it says what it was based on. Check them.\n";
   if (m.floating_base)
     y << (g.stand.stands ? "# Checked: holding `stand` on flat ground, " : "# NOT STANDING: ") << g.stand.what << ".\n";
-  if (!g.gains.empty()) y << "# " << servoCheck(g.gains.front().servo_mode) << ".\n";
+  if (!g.gains.joints.empty()) y << "# " << servoCheck(g.gains) << ".\n";
   y << "urdf: " << fs::relative(fs::absolute(args.robot.robot), dir).string() << "\n";
   if (!args.robot.package_paths.empty()) {
     y << "package_paths:\n";
@@ -128,7 +128,7 @@ std::string overlayText(const Model& m, const InitRobotArgs& args, const Guesses
     << "# m g l is the gravity torque per radian the joint meets standing (a leg joint carries the robot\n"
     << "# above it, any other joint its own subtree), I its joint-space inertia at the zero posture;\n"
     << "# kd damps I and, on a leg, the inertia of the part it carries standing (m r^2, 'carried'),\n"
-    << "# but is held where servos closing their loops every 1 ms stay stable with half a margin\n"
+    << "# but is held where servos closing their loops every " << num(1e3 * g.gains.dt) << " ms stay stable with half a margin\n"
     << "# (the largest generalized eigenvalue of (dt^2 Kp + 2 dt Kd, M) at most 2; I free is the inertia\n"
     << "# a joint meets with every other joint and the root free; 'held from' gives the kd it wanted):\n"
     << "# MuJoCo's PD and a real servo are explicit at dt, and past the bound they chatter and fall.\n"
@@ -142,7 +142,7 @@ std::string overlayText(const Model& m, const InitRobotArgs& args, const Guesses
     << "joints:\n";
   for (int j = 0; j < m.nj(); ++j) {
     const Joint& jt = m.joints[j];
-    const init::Gains& G = g.gains[j];
+    const init::Gains& G = g.gains.joints[j];
     y << "  " << (plainName(jt.name) ? jt.name : "\"" + jt.name + "\"") << ": {"
       << (G.armature > 0 ? "armature: " + num(G.armature) + ", " : std::string()) << "kp: " << num(G.kp, 4)
       << ", kd: " << num(G.kd, 3) << "}    # " << (G.on_leg ? "leg, " : "") << "m g l " << num(G.gravity_stiffness)
@@ -239,7 +239,7 @@ int runInitRobot(const InitRobotArgs& args) {
     }
     g.stand = checkStand(fitted, args.seconds);
     say("gains at " + num(o.factor) + " m g l: " + (g.stand.stands ? "stands" : "does not stand") + "; " + g.stand.what);
-    if (!g.gains.empty()) say(servoCheck(g.gains.front().servo_mode));
+    if (!g.gains.joints.empty()) say(servoCheck(g.gains));
     if (g.stand.stands) break;
   }
   writeFileAtomically(trial.string(), overlayText(m, args, g, out));

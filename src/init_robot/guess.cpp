@@ -152,7 +152,7 @@ Feet findFeet(const Model& model, double tolerance) {
   return f;
 }
 
-std::vector<Gains> servoGains(const Model& model, const Feet& feet, const GainOptions& o) {
+ServoGains servoGains(const Model& model, const Feet& feet, const GainOptions& o) {
   const double g = model.gravity.norm();
   Data d(model);
   const VecX q0 = model.neutral();
@@ -269,9 +269,12 @@ std::vector<Gains> servoGains(const Model& model, const Feet& feet, const GainOp
     }
     kd = held(lo);
   }
-  const double mode = largestMode(kd);
-  for (size_t j = 0; j < out.size(); ++j) out[j].kd = kd[j], out[j].servo_mode = mode;
-  return out;
+  for (size_t j = 0; j < out.size(); ++j) out[j].kd = kd[j];
+  ServoGains result;
+  result.servo_mode = largestMode(kd);
+  result.dt = o.dt;
+  result.joints = std::move(out);
+  return result;
 }
 
 }  // namespace simplan::init
