@@ -126,7 +126,15 @@ struct Driver {
     if (opt.budget_rollouts > 0 && s.rollouts >= opt.budget_rollouts) return "budget (rollouts)";
     if (opt.budget_seconds > 0 && elapsed() >= opt.budget_seconds) return "budget (seconds)";
     if (opt.stagnation_generations > 0 && stall >= opt.stagnation_generations) return "stagnation";
+    if (opt.top_level_generations > 0 && opt.levels > 1 && topLevelGenerations() >= opt.top_level_generations)
+      return kTopLevelHeld;
     return "";
+  }
+
+  // Generations scored at the curriculum's top level, its rescoring generation included.
+  int topLevelGenerations() const {
+    return static_cast<int>(std::count_if(s.history.begin(), s.history.end(),
+                                          [&](const GenerationRecord& r) { return r.level == opt.levels - 1; }));
   }
 
   // How many of n points the rollout budget still allows, at the rollouts per point seen so far (a
@@ -474,6 +482,7 @@ std::string SearchOptions::validate() const {
   if (resume && checkpoint.empty()) return "resume needs a checkpoint file";
   if (levels < 1) return "levels must be at least 1";
   if (levels > 1 && algorithm.rfind("nlopt:", 0) == 0) return "NLopt cannot score its state again: levels must be 1";
+  if (top_level_generations < 0) return "top_level_generations must not be negative";
   return "";
 }
 

@@ -2,6 +2,7 @@
 // thread count; a stopped run resumed from its checkpoint ends where an uninterrupted one does.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -228,6 +229,72 @@ TEST(Search, CurriculumClimbsAfterAFeasibleGenerationAndResumes) {
       EXPECT_EQ(rest.history[i].level, whole.history[i].level) << alg << " generation " << i;
     }
   }
+}
+
+// Handing over to a later stage: with top_level_generations = 3 the curriculum run above stops after
+// exactly three generations at its top level (the rescoring one counted), says why, and a run killed
+// at the top level and resumed stops at the same generation. A run that cannot reach the top level
+// runs its budget out instead.
+TEST(Search, StopsOnceTheTopLevelHeldAndResumesToTheSameStop) {
+  int level = -1;
+  double feasible_at_top = 1e-3;
+  const BatchFunction f = [&](const std::vector<VecX>& x, std::vector<Evaluation>& out) {
+    ellipsoid(5)(x, out);
+    for (Evaluation& e : out) {
+      const double base = e.f;
+      e.f = base + 10.0 * level;
+      e.feasible = base < (level == 2 ? feasible_at_top : 0.1 * std::pow(0.1, level));
+    }
+  };
+  SearchOptions o;
+  o.population = 24;
+  o.stagnation_generations = 0;
+  o.budget_rollouts = 20000;
+  o.levels = 3;
+  o.top_level_generations = 3;
+  o.on_level = [&](int l) { level = l; };
+  const auto atTop = [](const SearchSummary& s) {
+    return std::count_if(s.history.begin(), s.history.end(), [](const GenerationRecord& r) { return r.level == 2; });
+  };
+  const SearchSummary whole = minimize(5, f, o);
+  EXPECT_EQ(whole.stop_reason, kTopLevelHeld);
+  EXPECT_EQ(atTop(whole), 3);
+  EXPECT_LT(whole.rollouts, o.budget_rollouts);
+
+  long top_at = 0;
+  for (const GenerationRecord& r : whole.history)
+    if (r.level == 2) {
+      top_at = r.rollouts;
+      break;
+    }
+  ASSERT_GT(top_at, 0);
+  const fs::path dir = tempDir("handover");
+  o.checkpoint = (dir / "checkpoint.json").string();
+  o.budget_rollouts = top_at;  // killed right after the climb
+  const SearchSummary first = minimize(5, f, o);
+  EXPECT_EQ(first.level, 2);
+  EXPECT_NE(first.stop_reason, kTopLevelHeld);
+  o.resume = true;
+  o.budget_rollouts = 20000;
+  const SearchSummary rest = minimize(5, f, o);
+  EXPECT_EQ(rest.stop_reason, kTopLevelHeld);
+  EXPECT_EQ(rest.generations, whole.generations);
+  EXPECT_EQ(rest.best_x, whole.best_x);
+
+  // Nothing is ever feasible at level 1: the run stays below the top level until its budget ends.
+  level = -1;
+  const BatchFunction stuck = [&](const std::vector<VecX>& x, std::vector<Evaluation>& out) {
+    f(x, out);
+    if (level >= 1)
+      for (Evaluation& e : out) e.feasible = false;
+  };
+  SearchOptions s = o;
+  s.checkpoint.clear();
+  s.resume = false;
+  s.budget_rollouts = 1200;
+  const SearchSummary low = minimize(5, stuck, s);
+  EXPECT_EQ(low.stop_reason, "budget (rollouts)");
+  EXPECT_LT(low.level, 2);
 }
 
 TEST(ThreadPool, RunsEveryIndexOnceAndRethrows) {

@@ -73,13 +73,20 @@ struct SearchOptions {
   // paper-ea and cmaes; NLopt, which cannot score its state again, needs levels = 1.
   int levels = 1;
   std::function<void(int level)> on_level;
+  // > 0 (with levels > 1): stop once this many generations were searched at the top level ("top
+  // level held"), so that a later stage can take the rest of the budget from a population that has
+  // met every level. Counted from the history, so a resumed run stops where an uninterrupted one would.
+  int top_level_generations = 0;
   // Returns "" when valid, else why not.
   std::string validate() const;
 };
 
+// SearchSummary::stop_reason of a run stopped by SearchOptions::top_level_generations.
+inline constexpr const char* kTopLevelHeld = "top level held";
+
 struct SearchSummary {
   std::string algorithm;
-  std::string stop_reason;   // "budget (rollouts)", "budget (seconds)", "stagnation", "converged", ...
+  std::string stop_reason;   // "budget (rollouts)", "budget (seconds)", "stagnation", kTopLevelHeld, "converged", ...
   int generations = 0;
   long rollouts = 0;         // simulations, Evaluation::rollouts summed
   long evaluations = 0;      // points evaluated
