@@ -28,6 +28,11 @@ struct PlanOptions {
   bool refine = false;
   int refine_seeds = 3;
   RefineOptions refine_options;
+  // > 0, with a curriculum: stage 1 runs until its top level has held this many generations, or its
+  // budget ends; stage 2 then runs only if the top level held, for what is left of stage 1's seconds
+  // budget (at most refine_options.max_seconds when that is set). Stage 2 works on all K worlds and
+  // cannot climb the curriculum, so it is given a population that has met every world.
+  int refine_after_top_level = 0;
   // When set, every generation goes through it instead of straight to this process's thread pool,
   // which it gets as `local` for its own share (MPI across ranks: MpiEvaluator). It must fill out
   // exactly as `local` alone would.

@@ -1,6 +1,8 @@
 // simplan bench refine: per problem and seed, stage 1 alone for a wall budget against stage 1 for
-// half of it and Ipopt for the other half, on the objective stage 1 optimizes (with an ensemble its
-// robust objective over all K worlds), and how each motion fares on 50 fresh worlds and in MuJoCo.
+// half of it and Ipopt for the other half (or, with --handover N, stage 1 until its top curriculum
+// level held N generations and Ipopt for the rest), on the objective stage 1 optimizes (with an
+// ensemble its robust objective over all K worlds), and how each motion fares on 50 fresh worlds
+// and in MuJoCo.
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -40,14 +42,15 @@ int runBenchRefine(const BenchRefineArgs& args) {
       o.out_dir = (std::filesystem::path(out) / name / std::to_string(seed) / "stage1").string();
       const PlanResult alone = plan(objective, o);
 
-      o.search.budget_seconds = args.budget_seconds / 2;
+      o.search.budget_seconds = args.handover > 0 ? args.budget_seconds : args.budget_seconds / 2;
       o.refine = true;
+      o.refine_after_top_level = args.handover;
       // Ipopt gets the other half: the best stage-1 gene first, then the next distinct ones while
       // time is left (a seed stops early once its trust region has shrunk to the stencil).
       o.refine_seeds = SearchSummary::kEliteSize;
       o.refine_options = refineOptionsOf(problem);
       o.refine_options.nlp.max_seconds = 0;
-      o.refine_options.max_seconds = args.budget_seconds / 2;
+      o.refine_options.max_seconds = args.handover > 0 ? 0 : args.budget_seconds / 2;  // a handover: what stage 1 left
       o.out_dir = (std::filesystem::path(out) / name / std::to_string(seed) / "two_stage").string();
       const PlanResult both = plan(objective, o);
       // Both motions on the same fresh worlds (a seed neither search used) and in MuJoCo.
@@ -81,7 +84,10 @@ int runBenchRefine(const BenchRefineArgs& args) {
                             {"half_stage1_objective", both.stage2 && !both.stage2->seeds.empty()
                                                           ? both.stage2->seeds.front().score_before.f
                                                           : both.robust.f},
-                            {"improvement", gain}, {"budget_seconds", args.budget_seconds}};
+                            {"improvement", gain}, {"budget_seconds", args.budget_seconds},
+                            {"handover", args.handover}, {"two_stage_stage1_stop", both.search.stop_reason},
+                            {"two_stage_stage1_seconds", both.search.wall_seconds},
+                            {"stage2_ran", both.stage2.has_value()}};
       if (ensemble) {
         row["stage1_success_rate"] = check_alone.success_rate;
         row["two_stage_success_rate"] = check_both.success_rate;

@@ -110,6 +110,9 @@ int runPlan(const PlanArgs& given) {
   o.progress = !args.quiet;
   o.refine = args.refine;
   o.refine_seeds = args.refine_seeds >= 0 ? args.refine_seeds : problem.refine.seeds;
+  if (args.refine_after_top > 0 && !args.refine)
+    throw Error("", 0, "--refine-after-top", "needs --refine");
+  o.refine_after_top_level = args.refine_after_top;
   o.refine_options = refineOptionsOf(problem);
   if (mpi.size() > 1) {
     o.distribute = [&](const std::vector<VecX>& x, std::vector<Evaluation>& out, const BatchFunction& local) {

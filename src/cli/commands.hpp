@@ -98,6 +98,7 @@ struct PlanArgs {
   bool quiet = false;
   bool refine = false;
   int refine_seeds = -1;          // < 0: the problem's
+  int refine_after_top = 0;       // > 0: PlanOptions::refine_after_top_level
   bool no_pictures = false;       // skip the PNG plots, the snapshot strip and the viewer
   bool no_robustness = false;     // skip the robustness check at the end
   int robustness_scenarios = 50;
@@ -173,6 +174,9 @@ struct BenchRefineArgs {
   int seeds = 1;                      // seeds first_seed .. first_seed + seeds - 1
   int first_seed = 1;
   double budget_seconds = 120;        // per run: stage 1 alone, or half stage 1 and half Ipopt
+  // > 0: the two-stage arm hands over once stage 1's top level held this many generations
+  // (PlanOptions::refine_after_top_level) instead of at half the budget.
+  int handover = 0;
   int threads = 0;
   int scenarios = 50;                 // fresh worlds of the robustness check of both motions
   std::string out;

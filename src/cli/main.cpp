@@ -91,6 +91,10 @@ int main(int argc, char** argv) {
   plan_cmd->add_flag("--refine", plan.refine, "then refine the best genes with Ipopt (stage 2)");
   plan_cmd->add_option("--refine-seeds", plan.refine_seeds, "genes to refine (default: the problem's refine.seeds)")
       ->check(CLI::PositiveNumber);
+  plan_cmd->add_option("--refine-after-top", plan.refine_after_top,
+                       "with --refine and a curriculum: stage 2 takes the rest of the budget once stage 1's top level held N "
+                       "generations (and is skipped if it never does)")
+      ->check(CLI::PositiveNumber);
   plan_cmd->add_flag("--no-pictures", plan.no_pictures,
                      "write no PNG plots, snapshot strip or viewer (run.mat is still written)");
   plan_cmd->add_flag("--no-robustness", plan.no_robustness,
@@ -238,6 +242,9 @@ int main(int argc, char** argv) {
   bref_cmd->add_option("--first-seed", bref.first_seed, "the first seed")->check(CLI::PositiveNumber);
   bref_cmd->add_option("--budget-seconds", bref.budget_seconds, "wall budget per run")->check(CLI::PositiveNumber);
   bref_cmd->add_option("--threads", bref.threads, "worker threads (default: all cores)");
+  bref_cmd->add_option("--handover", bref.handover,
+                       "hand over to Ipopt once stage 1's top curriculum level held N generations (default: at half the budget)")
+      ->check(CLI::NonNegativeNumber);
   bref_cmd->add_option("--scenarios", bref.scenarios, "fresh worlds that check both motions (with an ensemble)")
       ->check(CLI::PositiveNumber);
   bref_cmd->add_option("--out", bref.out, "folder for the runs' outputs");

@@ -301,6 +301,8 @@ PlanResult plan(const MotionObjective& obj, const PlanOptions& options) {
       so.algorithm.rfind("nlopt:", 0) == 0 ? std::vector<int>{robust.size()} : curriculumWorlds(robust.settings(), robust.size());
   int worlds_now = level_worlds.back(), level_now = -1;
   so.levels = static_cast<int>(level_worlds.size());
+  const bool handover = options.refine && options.refine_after_top_level > 0 && so.levels > 1;
+  if (handover) so.top_level_generations = options.refine_after_top_level;
   so.on_level = [&](int level) {
     worlds_now = level_worlds[level];
     level_now = so.levels > 1 ? level : -1;
@@ -357,12 +359,21 @@ PlanResult plan(const MotionObjective& obj, const PlanOptions& options) {
   for (int k = 0; k < robust.size(); ++k) result.world_terms.push_back(rollouts.evaluate(result.best_gene, k));
   result.robust = combineWorlds(robust.settings(), result.world_terms);
 
-  if (options.refine) {
+  // With a handover, a stage 1 that never held its top level used the whole budget: no stage 2.
+  const bool run_stage2 = options.refine && (!handover || result.search.stop_reason == kTopLevelHeld);
+  if (options.refine && !run_stage2 && options.progress)
+    std::fprintf(stderr, "stage 2 skipped: stage 1 did not hold its top level for %d generations within its budget\n",
+                 options.refine_after_top_level);
+  if (run_stage2) {
     std::vector<VecX> seeds;
     for (const auto& e : result.search.elite)
       if (static_cast<int>(seeds.size()) < options.refine_seeds) seeds.push_back(e.x);
     if (seeds.empty()) seeds.push_back(result.best_gene);
     RefineOptions ro = options.refine_options;
+    if (handover && so.budget_seconds > 0) {
+      const double left = std::max(1e-3, so.budget_seconds - result.search.wall_seconds);  // 0 would mean no limit
+      ro.max_seconds = ro.max_seconds > 0 ? std::min(ro.max_seconds, left) : left;
+    }
     ro.threads = options.threads;
     ro.progress = options.progress;
     // With an ensemble, stage 2 works on stage 1's robust objective over all K worlds, whatever level
