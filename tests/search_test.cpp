@@ -38,6 +38,19 @@ BatchFunction ellipsoid(int dim, long* calls = nullptr) {
   };
 }
 
+// A curriculum over the ellipsoid: at the caller's `level` it is lifted by 10 per level, with a
+// smaller feasible region at each (0.1, 0.01, 1e-3, ...).
+BatchFunction curriculumEllipsoid(int dim, const int& level) {
+  return [dim, &level](const std::vector<VecX>& x, std::vector<Evaluation>& out) {
+    ellipsoid(dim)(x, out);
+    for (Evaluation& e : out) {
+      const double base = e.f;
+      e.f = base + 10.0 * level;
+      e.feasible = base < 0.1 * std::pow(0.1, level);
+    }
+  };
+}
+
 struct AlgorithmCase {
   std::string name;
   int population;
@@ -158,14 +171,7 @@ TEST(Search, CurriculumClimbsAfterAFeasibleGenerationAndResumes) {
   for (const std::string alg : {"paper-ea", "cmaes"}) {
     int level = -1;
     std::vector<int> levels_seen;
-    const BatchFunction f = [&](const std::vector<VecX>& x, std::vector<Evaluation>& out) {
-      ellipsoid(5)(x, out);
-      for (Evaluation& e : out) {
-        const double base = e.f;
-        e.f = base + 10.0 * level;
-        e.feasible = base < 0.1 * std::pow(0.1, level);
-      }
-    };
+    const BatchFunction f = curriculumEllipsoid(5, level);
     SearchOptions o;
     o.algorithm = alg;
     o.population = 24;
@@ -237,15 +243,7 @@ TEST(Search, CurriculumClimbsAfterAFeasibleGenerationAndResumes) {
 // runs its budget out instead.
 TEST(Search, StopsOnceTheTopLevelHeldAndResumesToTheSameStop) {
   int level = -1;
-  double feasible_at_top = 1e-3;
-  const BatchFunction f = [&](const std::vector<VecX>& x, std::vector<Evaluation>& out) {
-    ellipsoid(5)(x, out);
-    for (Evaluation& e : out) {
-      const double base = e.f;
-      e.f = base + 10.0 * level;
-      e.feasible = base < (level == 2 ? feasible_at_top : 0.1 * std::pow(0.1, level));
-    }
-  };
+  const BatchFunction f = curriculumEllipsoid(5, level);
   SearchOptions o;
   o.population = 24;
   o.stagnation_generations = 0;

@@ -45,12 +45,13 @@ int runBenchRefine(const BenchRefineArgs& args) {
       o.search.budget_seconds = args.handover > 0 ? args.budget_seconds : args.budget_seconds / 2;
       o.refine = true;
       o.refine_after_top_level = args.handover;
-      // Ipopt gets the other half: the best stage-1 gene first, then the next distinct ones while
-      // time is left (a seed stops early once its trust region has shrunk to the stencil).
+      // Ipopt gets the other half (with a handover, what stage 1 left): the best stage-1 gene first,
+      // then the next distinct ones while time is left (a seed stops early once its trust region has
+      // shrunk to the stencil).
       o.refine_seeds = SearchSummary::kEliteSize;
       o.refine_options = refineOptionsOf(problem);
       o.refine_options.nlp.max_seconds = 0;
-      o.refine_options.max_seconds = args.handover > 0 ? 0 : args.budget_seconds / 2;  // a handover: what stage 1 left
+      o.refine_options.max_seconds = args.handover > 0 ? 0 : args.budget_seconds / 2;
       o.out_dir = (std::filesystem::path(out) / name / std::to_string(seed) / "two_stage").string();
       const PlanResult both = plan(objective, o);
       // Both motions on the same fresh worlds (a seed neither search used) and in MuJoCo.
