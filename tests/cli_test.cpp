@@ -215,6 +215,35 @@ TEST(Cli, APopulationThatCannotFitIsRefusedWithTheEstimate) {
   fs::remove_all(out);
 }
 
+// --nominal plans a robust problem on its nominal robot alone, and the check at the end still meets
+// fresh worlds drawn from the problem's ranges; the run's problem.yaml says so for later commands.
+TEST(Cli, NominalPlansInOneWorldAndTheCheckKeepsTheProblemsRanges) {
+  const std::string robot = std::string(SIMPLAN_SOURCE_DIR) + "/problems/robots/humanoid32/humanoid32.yaml";
+  const std::string problem = tempFile(
+      "ensemble.yaml", "robot: " + robot +
+                           "\nstart: {posture: stand}\ngoal: {posture: kneel, root: {position: [0, 0, 0.6]}}\n"
+                           "search: {budget_rollouts: 16, population: 8}\n"
+                           "robustness:\n  scenarios: 3\n  goal_margin: 0.7\n  perturb:\n    contact.*.mu: {scale: [0.7, 1.3]}\n");
+  auto json = [](const fs::path& f) { return nlohmann::json::parse(std::ifstream(f)); };
+  for (const bool nominal : {false, true}) {
+    SCOPED_TRACE(nominal);
+    const fs::path out = fs::temp_directory_path() / ("simplan_cli_nominal_" + std::to_string(::getpid()));
+    fs::remove_all(out);
+    const auto r = test::run(kBin + " plan " + problem + " --out " + out.string() +
+                             " --robustness-scenarios 3 --no-pictures --quiet" + (nominal ? " --nominal" : ""));
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_EQ(json(out / "result.json")["ensemble"]["worlds"], nominal ? 1 : 3) << r.output;
+    EXPECT_EQ(json(out / "robustness.json")["scenarios"], 3) << r.output;
+    EXPECT_EQ(fs::exists(out / "problem.yaml"), nominal);
+    if (nominal) {
+      const YAML::Node written = YAML::LoadFile((out / "problem.yaml").string())["robustness"];
+      EXPECT_EQ(written["scenarios"].as<int>(), 1);
+      EXPECT_EQ(written["goal_margin"].as<double>(), 1.0) << "the goal's own limits, as without the section";
+    }
+    fs::remove_all(out);
+  }
+}
+
 // A recording is sized before it is simulated: its estimate bounds the file a short run writes, and
 // one that cannot fit the disk, or memory, is refused naming the option, with nothing written.
 TEST(Cli, ARecordingThatCannotFitIsRefusedBeforeItRuns) {

@@ -22,11 +22,12 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// With --robot or --from-identification: the problem with those changed, written where the run's
-// later commands find it (OUT/problem.yaml; other MPI ranks keep a copy of their own), and read once
-// here so that a bad file is reported against the file the user wrote. Returns the path to plan.
+// With --robot, --from-identification or --nominal: the problem with those changed, written where
+// the run's later commands find it (OUT/problem.yaml; other MPI ranks keep a copy of their own), and
+// read once here so that a bad file is reported against the file the user wrote. Returns the path to
+// plan.
 std::string effectiveProblem(const PlanArgs& args, int rank) {
-  if (args.robot.empty() && args.from_identification.empty()) {
+  if (args.robot.empty() && args.from_identification.empty() && !args.nominal) {
     if (args.sigmas >= 0) throw Error("", 0, "--sigmas", "goes with --from-identification");
     return args.problem;
   }
@@ -53,6 +54,9 @@ std::string effectiveProblem(const PlanArgs& args, int rank) {
     rob["from_identification"] = fs::absolute(args.from_identification).lexically_normal().string();
     if (args.sigmas >= 0) rob["sigmas"] = args.sigmas;
   }
+  // One world, the nominal one, and the goal's own limits: the search plans as without a robustness
+  // section, while the section's ranges stay for the check at the end and for `simplan robustness`.
+  if (args.nominal && rob && rob.IsMap()) rob["scenarios"] = 1, rob["goal_margin"] = 1.0;
   YAML::Emitter out;
   out.SetDoublePrecision(17);
   out << root;
@@ -61,6 +65,7 @@ std::string effectiveProblem(const PlanArgs& args, int rank) {
   writeFileAtomically(path, "# " + fs::absolute(args.problem).lexically_normal().string() + " as simplan plan ran it" +
                                 (args.robot.empty() ? "" : ", on --robot " + args.robot) +
                                 (args.from_identification.empty() ? "" : ", ranges from " + args.from_identification) +
+                                (args.nominal ? ", on the nominal robot alone (--nominal)" : "") +
                                 "\n" + out.c_str() + "\n");
   return path;
 }

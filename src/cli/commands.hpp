@@ -108,6 +108,9 @@ struct PlanArgs {
   std::string robot;
   std::string from_identification;
   double sigmas = -1;             // < 0: the problem's, else 2
+  // Plan on the nominal robot alone (robustness.scenarios: 1 and goal_margin: 1, written into --out's
+  // problem.yaml the same way); the check at the end still draws its fresh worlds from the problem's ranges.
+  bool nominal = false;
 };
 int runPlan(const PlanArgs& args);
 

@@ -104,6 +104,8 @@ int main(int argc, char** argv) {
                        "identified.yaml: the robustness ranges of its fitted parameters (docs/robustness.md)");
   plan_cmd->add_option("--sigmas", plan.sigmas, "half-width of those ranges in standard deviations (default 2)")
       ->check(CLI::PositiveNumber);
+  plan_cmd->add_flag("--nominal", plan.nominal,
+                     "plan on the nominal robot alone (robustness scenarios 1, goal margin 1); the final check keeps the problem's ranges");
   plan_cmd->add_option("--robustness-scenarios", plan.robustness_scenarios, "fresh worlds of the final check")
       ->check(CLI::Range(1, 100000));
 
