@@ -131,6 +131,16 @@ struct Driver {
     return "";
   }
 
+  // Whether the level may rise after a generation that held a feasible point: above level 0 at once,
+  // at level 0 once SearchOptions::first_level_hold of its generations held one.
+  bool mayClimb() const {
+    if (s.level + 1 >= opt.levels) return false;
+    if (s.level > 0) return true;
+    return std::count_if(s.history.begin(), s.history.end(), [](const GenerationRecord& r) {
+             return r.level == 0 && r.generation_feasible > 0;
+           }) >= opt.first_level_hold;
+  }
+
   // Generations scored at the curriculum's top level, its rescoring generation included.
   int topLevelGenerations() const {
     return static_cast<int>(std::count_if(s.history.begin(), s.history.end(),
@@ -220,6 +230,7 @@ struct Driver {
   bool raiseLevel(solvers::Algorithm& algo, GenerationRecord& rec) {
     const std::vector<VecX> held = algo.held();
     if (!budgetStop().empty() || (!held.empty() && allowed(held.size()) < held.size())) return false;
+    s.level_best.push_back(s.best_x);
     ++s.level;
     if (opt.on_level) opt.on_level(s.level);
     s.best = std::numeric_limits<double>::infinity();
@@ -263,6 +274,8 @@ struct Driver {
     for (const auto& r : s.history) j["history"].push_back(recordToJson(r));
     j["elite"] = json::array();
     for (const auto& e : s.elite) j["elite"].push_back({{"f", e.f}, {"feasible", e.feasible}, {"x", solvers::toJson(e.x)}});
+    j["level_best"] = json::array();
+    for (const VecX& x : s.level_best) j["level_best"].push_back(solvers::toJson(x));
     return j;
   }
 
@@ -302,6 +315,9 @@ struct Driver {
     for (const auto& r : j.at("history")) s.history.push_back(recordFromJson(r));
     for (const auto& e : j.at("elite"))
       s.elite.push_back({e.at("f").get<double>(), e.at("feasible").get<bool>(), solvers::vecFromJson(e.at("x"), dim, "an elite point")});
+    if (j.contains("level_best"))
+      for (const auto& x : j.at("level_best")) s.level_best.push_back(solvers::vecFromJson(x, dim, "a level's best point"));
+    if (static_cast<int>(s.level_best.size()) > s.level) mismatch("level_best");
     s.resumed = true;
   }
 
@@ -364,7 +380,7 @@ SearchSummary runAskTell(Driver& d, std::unique_ptr<solvers::Algorithm> algo) {
     const VecX best_x = d.s.best_x;
     GenerationRecord rescored;
     const bool rescore_scored =
-        rec.generation_feasible > 0 && d.s.level + 1 < d.opt.levels && d.raiseLevel(*algo, rescored);
+        rec.generation_feasible > 0 && d.mayClimb() && d.raiseLevel(*algo, rescored);
     json j = d.save();
     j["rng"] = rng.save();
     j["state"] = algo->save();
@@ -483,6 +499,7 @@ std::string SearchOptions::validate() const {
   if (levels < 1) return "levels must be at least 1";
   if (levels > 1 && algorithm.rfind("nlopt:", 0) == 0) return "NLopt cannot score its state again: levels must be 1";
   if (top_level_generations < 0) return "top_level_generations must not be negative";
+  if (first_level_hold < 1) return "first_level_hold must be at least 1";
   return "";
 }
 

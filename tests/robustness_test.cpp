@@ -106,6 +106,7 @@ TEST(RobustnessSettings, BadInputNamesFileLineAndKey) {
       {"robustness: {perturb: {joint_offset.no_such_*: {range: [-0.01, 0.01]}}}", "robustness.perturb.joint_offset.no_such_*"},
       {"robustness: {perturb: {start.pitch: {distribution: normal, mean: 0}}}", "robustness.perturb.start.pitch"},
       {"robustness: {carry_start_anchors_probability: 2}", "robustness.carry_start_anchors_probability"},
+      {"robustness: {curriculum_hold: 0}", "robustness.curriculum_hold"},
   };
   for (size_t i = 0; i < cases.size(); ++i) {
     const std::string path = problemWith(dir, cases[i].section + "\n", "bad" + std::to_string(i) + ".yaml");
@@ -740,12 +741,34 @@ search: {population: 24, budget_rollouts: 240, seed: 3}
       EXPECT_GT(h[i - 1].generation_feasible, 0) << "generation " << h[i].generation;
     }
   EXPECT_GT(h.back().generation_rollouts, h.back().genes) << "the top level meets more than one world";
-  // The search's best is the gene's score over all 4 worlds, as the plan scores it again.
-  EXPECT_DOUBLE_EQ(two.search.best, two.robust.f);
+  // The best of each level the run climbed from, scored again over all 4 worlds (rolled out here on
+  // an ensemble of its own); the plan is the lowest of those and the search's own best, which is
+  // already a score over all 4 worlds.
+  ASSERT_EQ(two.search.level_best.size(), 2u);
+  ASSERT_EQ(two.level_scores.size(), 2u);
+  EXPECT_EQ(one.level_scores.size(), 2u);
+  const RobustObjective worlds(obj, ensembleSeed(p, p.search.seed));
+  WorldRollouts again(worlds, 1);
+  double lowest = two.search.best;
+  VecX chosen = two.search.best_x;
+  int chosen_level = 2;
+  for (int l = 0; l < 2; ++l) {
+    std::vector<RolloutTerms> terms;
+    for (int k = 0; k < worlds.size(); ++k) terms.push_back(again.evaluate(two.search.level_best[l], k));
+    const double f = combineWorlds(p.robustness, terms).f;
+    EXPECT_DOUBLE_EQ(two.level_scores[l].f, f) << "level " << l;
+    if (f < lowest) lowest = f, chosen = two.search.level_best[l], chosen_level = l;
+  }
+  EXPECT_DOUBLE_EQ(two.robust.f, lowest);
+  EXPECT_EQ(two.best_gene, chosen);
+  EXPECT_EQ(two.chosen_level, chosen_level);
   const auto j = nlohmann::json::parse(std::ifstream(dir / "two" / "result.json"));
   EXPECT_EQ(j["ensemble"]["curriculum"]["worlds_per_level"], nlohmann::json::array({1, 2, 4}));
   EXPECT_EQ(j["ensemble"]["curriculum"]["level_reached"], 2);
   EXPECT_EQ(j["ensemble"]["curriculum"]["ramp"], true);
+  EXPECT_EQ(j["ensemble"]["curriculum"]["level_best"].size(), 2u);
+  EXPECT_EQ(j["ensemble"]["curriculum"]["chosen_level"], chosen_level);
+  EXPECT_DOUBLE_EQ(j["ensemble"]["objective"].get<double>(), lowest);
 }
 
 // kill -9 a robust run after some generations, --resume it, compare with an uninterrupted run; then

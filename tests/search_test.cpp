@@ -295,6 +295,52 @@ TEST(Search, StopsOnceTheTopLevelHeldAndResumesToTheSameStop) {
   EXPECT_LT(low.level, 2);
 }
 
+// The first climb waits until first_level_hold generations at level 0 held a feasible point;
+// without the hold it follows the first. Resumed from a checkpoint taken between those generations,
+// the run climbs where the uninterrupted one did.
+TEST(Search, TheFirstClimbWaitsForTheHoldAndResumesToTheSameClimb) {
+  int level = -1;
+  const BatchFunction f = curriculumEllipsoid(5, level);
+  SearchOptions o;
+  o.population = 24;
+  o.stagnation_generations = 0;
+  o.budget_rollouts = 20000;
+  o.levels = 3;
+  o.on_level = [&](int l) { level = l; };
+  // Level-0 generations that held a feasible point before the first generation at level 1.
+  const auto heldBeforeClimb = [](const SearchSummary& s) {
+    int held = 0;
+    for (const GenerationRecord& r : s.history) {
+      if (r.level > 0) return held;
+      held += r.generation_feasible > 0 ? 1 : 0;
+    }
+    return -1;  // never climbed
+  };
+  const SearchSummary at_once = minimize(5, f, o);
+  EXPECT_EQ(heldBeforeClimb(at_once), 1);
+  o.first_level_hold = 6;
+  const SearchSummary whole = minimize(5, f, o);
+  EXPECT_EQ(heldBeforeClimb(whole), 6);
+  EXPECT_EQ(whole.level, 2);
+
+  int third = 0;  // the generation at which level 0 had held a feasible point 3 times
+  for (int g = 0, held = 0; g < static_cast<int>(whole.history.size()) && held < 3; ++g)
+    if (whole.history[g].generation_feasible > 0 && ++held == 3) third = g;
+  const fs::path dir = tempDir("hold");
+  o.checkpoint = (dir / "checkpoint.json").string();
+  o.budget_rollouts = whole.history[third].rollouts;
+  const SearchSummary first = minimize(5, f, o);
+  EXPECT_EQ(first.level, 0);
+  o.resume = true;
+  o.budget_rollouts = 20000;
+  const SearchSummary rest = minimize(5, f, o);
+  EXPECT_EQ(heldBeforeClimb(rest), 6);
+  EXPECT_EQ(rest.generations, whole.generations);
+  EXPECT_EQ(rest.best_x, whole.best_x);
+  o.first_level_hold = 0;
+  EXPECT_NE(o.validate(), "");
+}
+
 TEST(ThreadPool, RunsEveryIndexOnceAndRethrows) {
   for (int threads : {1, 2, 3}) {
     ThreadPool pool(threads);

@@ -75,6 +75,11 @@ struct PlanResult {
   Evaluation robust;
   std::vector<RolloutTerms> world_terms;
   int feasibleWorlds() const;
+  // A curriculum: the best gene of each level the search climbed from, scored over all K worlds as
+  // the final best is (level_scores[level]; racing off). Stage 1's answer is the lowest of these and
+  // the final best's score (the final best on a tie); chosen_level is the level it was found at.
+  std::vector<Evaluation> level_scores;
+  int chosen_level = 0;
 };
 
 PlanResult plan(const MotionObjective& objective, const PlanOptions& options);

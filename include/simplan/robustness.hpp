@@ -66,6 +66,9 @@ struct RobustnessSettings {
   // nominal model (scaleScenario), so that each climb asks a little more of the same worlds instead
   // of meeting new ones at full strength.
   bool curriculum_ramp = true;
+  // With the curriculum: generations of the nominal world alone that must hold a feasible gene
+  // before the first climb (SearchOptions::first_level_hold).
+  int curriculum_hold = 1;
   // Planning asks every world to end within this fraction of the goal's soft limits (root position
   // and rotation), so that fresh worlds, which the plan never saw, still end within the limits
   // themselves: the objective has no gradient inside the soft limits, and a plan feasible on K worlds

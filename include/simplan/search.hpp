@@ -77,6 +77,10 @@ struct SearchOptions {
   // level held"), so that a later stage can take the rest of the budget from a population that has
   // met every level. Counted from the history, so a resumed run stops where an uninterrupted one would.
   int top_level_generations = 0;
+  // With levels > 1: the first climb waits until this many generations at level 0 held a feasible
+  // point (1: at the first), so that the population converges on the first level, where a
+  // generation is cheapest, before it meets the next. Counted from the history, as above.
+  int first_level_hold = 1;
   // Returns "" when valid, else why not.
   std::string validate() const;
 };
@@ -100,6 +104,10 @@ struct SearchSummary {
   double wall_seconds = 0;   // over resumed runs too
   bool resumed = false;
   int level = 0;             // the curriculum's level at the end (levels - 1 when it got to the top)
+  // The best point of every level the run climbed from (index: the level), as it was just before the
+  // climb: a caller that can score them all on the top level's objective may find one better than
+  // best_x (the planner does).
+  std::vector<VecX> level_best;
   std::vector<GenerationRecord> history;
   // The best points found that differ from each other by more than 0.02 in some coordinate (up to
   // kEliteSize, best first): the seeds of stage 2.

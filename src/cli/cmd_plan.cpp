@@ -158,6 +158,10 @@ int runPlan(const PlanArgs& given) {
             << "), t_m " << r.best.duration << " s, " << r.search.rollouts << " rollouts in " << r.search.wall_seconds
             << " s on " << (mpi.size() > 1 ? std::to_string(mpi.size()) + " ranks x " : std::string()) << r.threads
             << " threads, stopped by " << r.search.stop_reason << "\n";
+  if (r.chosen_level != r.search.level)
+    std::cout << "the plan is the best gene of level " << r.chosen_level << " (" << r.level_scores[r.chosen_level].f
+              << " over all " << r.worlds << " worlds): it scores lower there than level " << r.search.level
+              << "'s best\n";
   if (r.search.first_feasible_rollouts >= 0)
     std::cout << "first feasible motion after " << r.search.first_feasible_rollouts << " rollouts, "
               << r.search.first_feasible_seconds << " s\n";

@@ -156,7 +156,7 @@ void readRobustness(const YamlReader& r, const YAML::Node& n, const Model& m, Ro
   r.checkKeys(n, s, {"scenarios", "aggregate", "cvar_fraction", "feasible_fraction", "racing", "racing_keep", "seed",
                      "link_groups", "joint_groups", "perturb", "drag_anchor_probability",
                      "carry_start_anchors_probability", "from_identification", "sigmas", "goal_margin",
-                     "curriculum", "curriculum_ramp"});
+                     "curriculum", "curriculum_ramp", "curriculum_hold"});
   out.line = YamlReader::line(n);
   if (n["scenarios"]) {
     out.scenarios = r.toInt(n["scenarios"], s + ".scenarios");
@@ -181,6 +181,10 @@ void readRobustness(const YamlReader& r, const YAML::Node& n, const Model& m, Ro
   if (n["racing"]) out.racing = r.toBool(n["racing"], s + ".racing");
   if (n["curriculum"]) out.curriculum = r.toBool(n["curriculum"], s + ".curriculum");
   if (n["curriculum_ramp"]) out.curriculum_ramp = r.toBool(n["curriculum_ramp"], s + ".curriculum_ramp");
+  if (n["curriculum_hold"]) {
+    out.curriculum_hold = r.toInt(n["curriculum_hold"], s + ".curriculum_hold");
+    if (out.curriculum_hold < 1) r.fail(n["curriculum_hold"], s + ".curriculum_hold", "must be at least 1");
+  }
   if (n["racing_keep"]) {
     out.racing_keep = r.toDouble(n["racing_keep"], s + ".racing_keep");
     if (!(out.racing_keep > 0 && out.racing_keep <= 1)) r.fail(n["racing_keep"], s + ".racing_keep", "must be in (0, 1]");

@@ -301,6 +301,7 @@ PlanResult plan(const MotionObjective& obj, const PlanOptions& options) {
       so.algorithm.rfind("nlopt:", 0) == 0 ? std::vector<int>{robust.size()} : curriculumWorlds(robust.settings(), robust.size());
   int worlds_now = level_worlds.back(), level_now = -1;
   so.levels = static_cast<int>(level_worlds.size());
+  so.first_level_hold = robust.settings().curriculum_hold;
   const bool handover = options.refine && options.refine_after_top_level > 0 && so.levels > 1;
   if (handover) so.top_level_generations = options.refine_after_top_level;
   so.on_level = [&](int level) {
@@ -358,6 +359,26 @@ PlanResult plan(const MotionObjective& obj, const PlanOptions& options) {
   // The best gene in every world (on this thread, with worker 0's data), and its robust score.
   for (int k = 0; k < robust.size(); ++k) result.world_terms.push_back(rollouts.evaluate(result.best_gene, k));
   result.robust = combineWorlds(robust.settings(), result.world_terms);
+  // Each climb starts the best over, and a gene refined on fewer worlds can still be the better one
+  // on all of them: a population that meets new worlds may drift from a motion with slack under every
+  // limit to one that only just survives the worlds it met. So every level's best is scored on the K
+  // worlds as well, and the lowest is stage 1's answer.
+  result.chosen_level = result.search.level;
+  for (const VecX& g : result.search.level_best) {
+    std::vector<RolloutTerms> terms;
+    for (int k = 0; k < robust.size(); ++k) terms.push_back(rollouts.evaluate(g, k));
+    result.level_scores.push_back(combineWorlds(robust.settings(), terms));
+    if (result.level_scores.back().f < result.robust.f) {
+      result.best_gene = g;
+      result.world_terms = std::move(terms);
+      result.robust = result.level_scores.back();
+      result.chosen_level = static_cast<int>(result.level_scores.size()) - 1;
+    }
+  }
+  if (result.chosen_level != result.search.level) {
+    result.best = obj.evaluate(result.best_gene, *obj.makeRolloutData());
+    result.stage1_best = result.best;
+  }
 
   // With a handover, a stage 1 that never held its top level used the whole budget: no stage 2.
   const bool run_stage2 = options.refine && (!handover || result.search.stop_reason == kTopLevelHeld);
@@ -423,6 +444,10 @@ PlanResult plan(const MotionObjective& obj, const PlanOptions& options) {
     // The lower levels' worlds are ramped only where there are lower levels between 0 and the top.
     const bool ramped = robust.settings().curriculum_ramp && level_worlds.size() > 2;
     j["ensemble"]["curriculum"] = {{"worlds_per_level", level_worlds}, {"ramp", ramped}, {"level_reached", s.level}};
+    json level_scores = json::array();
+    for (const Evaluation& e : result.level_scores) level_scores.push_back({{"objective", e.f}, {"feasible", e.feasible}});
+    j["ensemble"]["curriculum"]["level_best"] = level_scores;
+    j["ensemble"]["curriculum"]["chosen_level"] = result.chosen_level;
     j["stage1"] = {{"objective", result.stage1_best.objective}, {"feasible", result.stage1_best.feasible}};
     if (result.stage2) j["stage2"] = stage2Json(*result.stage2);
     writeRunFolder(obj, options.out_dir, result.best_gene, j, &result.search.history);
