@@ -51,6 +51,17 @@ BatchFunction curriculumEllipsoid(int dim, const int& level) {
   };
 }
 
+// A paper-ea run over curriculumEllipsoid's three levels that reports each climb into `level`.
+SearchOptions curriculumOptions(int& level) {
+  SearchOptions o;
+  o.population = 24;
+  o.stagnation_generations = 0;
+  o.budget_rollouts = 20000;
+  o.levels = 3;
+  o.on_level = [&level](int l) { level = l; };
+  return o;
+}
+
 struct AlgorithmCase {
   std::string name;
   int population;
@@ -244,13 +255,8 @@ TEST(Search, CurriculumClimbsAfterAFeasibleGenerationAndResumes) {
 TEST(Search, StopsOnceTheTopLevelHeldAndResumesToTheSameStop) {
   int level = -1;
   const BatchFunction f = curriculumEllipsoid(5, level);
-  SearchOptions o;
-  o.population = 24;
-  o.stagnation_generations = 0;
-  o.budget_rollouts = 20000;
-  o.levels = 3;
+  SearchOptions o = curriculumOptions(level);
   o.top_level_generations = 3;
-  o.on_level = [&](int l) { level = l; };
   const auto atTop = [](const SearchSummary& s) {
     return std::count_if(s.history.begin(), s.history.end(), [](const GenerationRecord& r) { return r.level == 2; });
   };
@@ -301,12 +307,7 @@ TEST(Search, StopsOnceTheTopLevelHeldAndResumesToTheSameStop) {
 TEST(Search, TheFirstClimbWaitsForTheHoldAndResumesToTheSameClimb) {
   int level = -1;
   const BatchFunction f = curriculumEllipsoid(5, level);
-  SearchOptions o;
-  o.population = 24;
-  o.stagnation_generations = 0;
-  o.budget_rollouts = 20000;
-  o.levels = 3;
-  o.on_level = [&](int l) { level = l; };
+  SearchOptions o = curriculumOptions(level);
   // Level-0 generations that held a feasible point before the first generation at level 1.
   const auto heldBeforeClimb = [](const SearchSummary& s) {
     int held = 0;
