@@ -43,6 +43,9 @@ search:
   stagnation_generations: 0
 
 # Everyday model error, as for humanoid32 (docs/robustness.md), on G1's own links and joints.
+# Measured on seeds 1 to 3 (docs/new-robot.md), planning against it does worse here than planning on
+# the nominal robot alone: `simplan plan THIS --nominal` keeps these ranges for the final check and
+# reached the goal in MuJoCo and in 74 and 80% of fresh worlds on seeds 1 and 2, the robust plans none.
 robustness:
   scenarios: 12
   aggregate: mean
