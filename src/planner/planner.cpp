@@ -356,8 +356,13 @@ PlanResult plan(const MotionObjective& obj, const PlanOptions& options) {
   // The nominal world with the problem's own limits (the ensemble's world 0 may have a goal margin).
   result.best = obj.evaluate(result.best_gene, *obj.makeRolloutData());
   result.stage1_best = result.best;
-  // The best gene in every world (on this thread, with worker 0's data), and its robust score.
-  for (int k = 0; k < robust.size(); ++k) result.world_terms.push_back(rollouts.evaluate(result.best_gene, k));
+  // A gene in every world (on this thread, with worker 0's data).
+  const auto inEveryWorld = [&](const VecX& gene) {
+    std::vector<RolloutTerms> terms;
+    for (int k = 0; k < robust.size(); ++k) terms.push_back(rollouts.evaluate(gene, k));
+    return terms;
+  };
+  result.world_terms = inEveryWorld(result.best_gene);
   result.robust = combineWorlds(robust.settings(), result.world_terms);
   // Each climb starts the best over, and a gene refined on fewer worlds can still be the better one
   // on all of them: a population that meets new worlds may drift from a motion with slack under every
@@ -365,8 +370,7 @@ PlanResult plan(const MotionObjective& obj, const PlanOptions& options) {
   // worlds as well, and the lowest is stage 1's answer.
   result.chosen_level = result.search.level;
   for (const VecX& g : result.search.level_best) {
-    std::vector<RolloutTerms> terms;
-    for (int k = 0; k < robust.size(); ++k) terms.push_back(rollouts.evaluate(g, k));
+    std::vector<RolloutTerms> terms = inEveryWorld(g);
     result.level_scores.push_back(combineWorlds(robust.settings(), terms));
     if (result.level_scores.back().f < result.robust.f) {
       result.best_gene = g;
