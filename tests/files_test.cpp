@@ -205,7 +205,8 @@ TEST(BundledFiles, TheUnitreeG1PosturesRestAndItsProblemsRead) {
       const bool stand = name == std::string("stand");
       pitch *= stand ? 0.02 : 0.1;
       SCOPED_TRACE(std::string(name) + " placed at pitch " + std::to_string(pitch));
-      const RestingPose r = restOnFlatGround(m, name, pitch, stand ? 8.0 : 3.0);
+      // Kneeling from -0.1 rad, the toes rock onto the ankles' plantar stops and take 4 s to rest.
+      const RestingPose r = restOnFlatGround(m, name, pitch, stand ? 8.0 : 5.0);
       EXPECT_LT(r.speed, 0.01);  // standing on its soles' corners, G1 sways for seconds before it rests
       EXPECT_LT(std::abs(rotationVector(r.root.R).y()), 0.1);
       EXPECT_TRUE(std::isfinite(r.supportMiddle())) << "the feet touch";

@@ -17,6 +17,7 @@
 #include "simplan/error.hpp"
 #include "simplan/mujoco_robot.hpp"
 #include "simplan/robot_loader.hpp"
+#include "simplan/simulator.hpp"
 #include "test_util.hpp"
 
 namespace simplan {
@@ -269,6 +270,35 @@ TEST(MujocoRobot, RefusedModelThrowsWithMujocosMessage) {
   o.bound_mass = 1e-6;
   o.bound_inertia = 1e-9;
   EXPECT_NO_THROW(MujocoRobot(model, o));
+}
+
+// A knee driven 1 rad past its range stops at its limit in MuJoCo (a joint limit of its own solver)
+// as in simplan (Joint::limit_kp): MuJoCo is the oracle that simplan's stop is where a stop is.
+TEST(MujocoRobot, AJointDrivenPastItsRangeStopsWhereSimplansStops) {
+  LoadOptions fixed;
+  fixed.fixed_base = true;
+  const Model model = loadRobot("humanoid32", fixed);
+  const int knee = model.jointIndex("l_knee_p");
+  const Joint& jt = model.joints[knee];
+  VecX target = model.postures.at("stand");
+  target[knee] = jt.upper - 0.3;
+  MujocoOptions hung;  // in the air: no ground
+  hung.contacts = false;
+  MujocoRobot robot(model, hung);
+  robot.setState(target, VecX::Zero(model.nv));  // a fixed base: q is the joints
+  const Simulator sim(model, Environment{});
+  SimData d(sim);
+  reset(sim, d, target, VecX::Zero(model.nv));
+  target[knee] = jt.upper + 1.0;
+  const int steps = static_cast<int>(std::lround(2.0 / robot.model()->opt.timestep));
+  for (int k = 0; k < steps; ++k) robot.step(target);
+  for (int k = 0; k < 2000; ++k) step(sim, d, target);
+  VecX q, v;
+  robot.getState(q, v);
+  std::cout << "[          ] knee past its upper limit: MuJoCo " << q[jt.q_index] - jt.upper << " rad, simplan "
+            << d.q[jt.q_index] - jt.upper << " rad\n";
+  EXPECT_NEAR(q[jt.q_index], jt.upper, 0.02);
+  EXPECT_NEAR(d.q[jt.q_index], q[jt.q_index], 0.02);
 }
 
 TEST(MujocoRobot, MovesAndRejectsBadTargets) {

@@ -470,6 +470,11 @@ TEST(RobotLoader, OverlayErrorsNameFileLineAndKey) {
   EXPECT_NE(e.find("geometry.link_max_vertices.arm*"), std::string::npos) << e;
   EXPECT_NE(e.find("matches no link"), std::string::npos) << e;
 
+  f = overlay("joints:\n  default: {kp: 10, limit_kp: -1}\n");
+  e = test::errorOf([&] { loadRobot(f); });
+  EXPECT_NE(e.find(f + ":3"), std::string::npos) << e;
+  EXPECT_NE(e.find("joints.default.limit_kp"), std::string::npos) << e;
+
   f = overlay("joints: [1, 2\n");
   e = test::errorOf([&] { loadRobot(f); });
   EXPECT_NE(e.find("YAML syntax error"), std::string::npos) << e;
@@ -481,6 +486,12 @@ TEST(RobotLoader, OverlayErrorsNameFileLineAndKey) {
   EXPECT_EQ(m.joints[0].kd, 1);
   EXPECT_EQ(m.joints[0].armature, 0.5);
   EXPECT_EQ(m.postures.at("p")[0], 0.5);
+  // The stop follows the final gains unless a rule gives it.
+  EXPECT_EQ(m.joints[0].limit_kp, 10 * 20);
+  EXPECT_NEAR(m.joints[0].limit_kd, std::sqrt(10.0) * 1, 1e-12);
+  f = overlay("joints:\n  default: {kp: 10, kd: 1, limit_kp: 0, limit_kd: 0}\n");
+  EXPECT_EQ(loadRobot(f).joints[0].limit_kp, 0);
+  EXPECT_EQ(loadRobot(f).joints[0].limit_kd, 0);
 }
 
 TEST(RobotLoader, MirrorSignsFollowJointAxes) {

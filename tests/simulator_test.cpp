@@ -395,6 +395,42 @@ TEST_F(Humanoid, TorqueIsClampedAtTheEffortLimit) {
   EXPECT_DOUBLE_EQ(d.sensors.tau[m_.joints[knee].v_index], m_.joints[knee].effort_limit);
 }
 
+// A knee driven 1 rad past either end of its range stops there: at rest its stop carries the clamped
+// servo and gravity, (effort - g(q)) / limit_kp past the limit (g from RNEA at zero speed). Without
+// the stop the same drive bends it far past the limit.
+TEST_F(Humanoid, AJointDrivenPastItsRangeRestsAtItsStop) {
+  LoadOptions fixed;
+  fixed.fixed_base = true;
+  const Model with_stop = loadRobot("humanoid32", fixed);
+  Model without = with_stop;
+  const int knee = with_stop.jointIndex("l_knee_p");
+  const Joint& jt = with_stop.joints[knee];
+  without.joints[knee].limit_kp = without.joints[knee].limit_kd = 0;
+  ASSERT_GT(jt.limit_kp, jt.kp) << "the loader's default stop";
+  for (const double side : {1.0, -1.0}) {
+    const double limit = side > 0 ? jt.upper : jt.lower;
+    SCOPED_TRACE(side > 0 ? "upper" : "lower");
+    const auto drive = [&](const Model& m) {
+      const Simulator sim(m, Environment{});
+      SimData d(sim);
+      VecX target = m.postures.at("stand");
+      target[knee] = limit - 0.3 * side;  // start inside, then drive 1 rad past the limit
+      reset(sim, d, target, VecX::Zero(m.nv));
+      target[knee] = limit + side;
+      for (int k = 0; k < 2000; ++k) step(sim, d, target);
+      EXPECT_LT(d.v.norm(), 1e-3) << "at rest";
+      return d.q;
+    };
+    const VecX q = drive(with_stop);
+    Data data(with_stop);
+    const double g = rnea(with_stop, data, q, VecX::Zero(with_stop.nv), VecX::Zero(with_stop.nv))[jt.v_index];
+    const double expected = (side * jt.effort_limit - g) / jt.limit_kp;
+    EXPECT_NEAR(q[jt.q_index] - limit, expected, 0.02 * std::abs(expected) + 1e-6);
+    EXPECT_LT(std::abs(q[jt.q_index] - limit), 0.01);
+    EXPECT_GT(side * (drive(without)[jt.q_index] - limit), 0.3) << "without the stop the knee passes its limit";
+  }
+}
+
 TEST_F(Humanoid, SameInputsGiveTheSameTrajectoryBitForBit) {
   const Simulator sim(m_, Environment::flatGround());
   SimData a(sim), b(sim);

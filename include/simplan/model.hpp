@@ -38,6 +38,13 @@ struct Joint {
   double armature = 0;  // reflected rotor inertia added to the joint's diagonal of M
   double damping = 0;   // viscous friction: tau_damping = -damping * qdot
   double kp = 0, kd = 0;  // position-control gains
+  // The hard stop at [lower, upper]: a one-sided spring and damper that push the joint back into its
+  // range and never pull, beyond the servo's effort clamp (the structure carries it, not the motor).
+  // Without it a load past the effort limit bends a joint anywhere, as a kneeling robot's toes bend
+  // its ankle, and a motion planned so fails on any robot or engine with stops. The loader sets
+  // 10 kp and sqrt(10) kd unless the overlay gives them (the servo's damping ratio at ten times its
+  // stiffness); 0 and 0: no stop.
+  double limit_kp = 0, limit_kd = 0;
   // Encoder reading minus true angle, as the robot's calibration knows it: the servo closes its loop
   // on q + encoder_offset, so a joint holds q_d - encoder_offset. A fitted overlay (simplan identify
   // --robot-out) carries the fitted offsets here, so that a plan on it compensates them.

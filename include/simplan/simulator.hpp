@@ -10,7 +10,8 @@
 //   2. contact forces of every vertex below an environment surface, for bodies whose joint-frame
 //      bounding box reaches a plane or whose bounding sphere reaches a static box (the others are
 //      skipped whole, their anchors forgotten);
-//   3. PD torques tau = Kp (q_d - q) - Kd qdot, clamped at each joint's effort limit;
+//   3. PD torques tau = Kp (q_d - q) - Kd qdot, clamped at each joint's effort limit, and each
+//      joint's hard stop where it is past its position limits (Joint::limit_kp);
 //   4. ABA with the contact forces as external forces;
 //   5. v += dt qdd, then q moves by v dt (semi-implicit Euler).
 // The PD terms are implicit in v (options.implicit_pd): with v+ = v + dt qdd the joint torque is
@@ -152,7 +153,8 @@ struct SimData {
   std::vector<Vec6> fext;      // (nbody) contact forces, world-frame spatial
   std::vector<Mat6> damping_dtC;  // (nbody) dt x contact damping matrix, taken implicitly (simulator.cpp)
   VecX tau;                    // (nv) scratch: explicit joint torques
-  VecX extra_diag;             // (nj) scratch: implicit PD diagonal
+  VecX extra_diag;             // (nj) scratch: implicit PD, stop and damping diagonal
+  std::vector<char> servo_implicit;  // (nj) scratch: the servo was implicit (not clamped) this step
   Sensors sensors;
 };
 

@@ -144,11 +144,13 @@ Overlay readOverlay(const std::string& path) {
       rule.pattern = kv.first.as<std::string>();
       rule.line = YamlReader::line(kv.first);
       const std::string ctx = "joints." + rule.pattern;
-      r.checkKeys(kv.second, ctx, {"armature", "damping", "kp", "kd", "encoder_offset"});
+      r.checkKeys(kv.second, ctx, {"armature", "damping", "kp", "kd", "limit_kp", "limit_kd", "encoder_offset"});
       if (kv.second["armature"]) rule.armature = nonNegative(r, kv.second["armature"], ctx + ".armature");
       if (kv.second["damping"]) rule.damping = nonNegative(r, kv.second["damping"], ctx + ".damping");
       if (kv.second["kp"]) rule.kp = nonNegative(r, kv.second["kp"], ctx + ".kp");
       if (kv.second["kd"]) rule.kd = nonNegative(r, kv.second["kd"], ctx + ".kd");
+      if (kv.second["limit_kp"]) rule.limit_kp = nonNegative(r, kv.second["limit_kp"], ctx + ".limit_kp");
+      if (kv.second["limit_kd"]) rule.limit_kd = nonNegative(r, kv.second["limit_kd"], ctx + ".limit_kd");
       if (kv.second["encoder_offset"]) {
         rule.encoder_offset = r.toDouble(kv.second["encoder_offset"], ctx + ".encoder_offset");
         if (!(std::abs(*rule.encoder_offset) <= 0.5))

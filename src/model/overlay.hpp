@@ -13,7 +13,7 @@ namespace simplan {
 struct OverlayJointRule {
   std::string pattern;  // "default" or a joint-name glob
   int line = 0;
-  std::optional<double> armature, damping, kp, kd, encoder_offset;
+  std::optional<double> armature, damping, kp, kd, limit_kp, limit_kd, encoder_offset;
 };
 
 struct OverlayMirrorPair {

@@ -40,6 +40,8 @@ void addPackagePath(LoadOptions& options, const std::string& s) {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+// A joint's default stop: this many times its servo's stiffness (Joint::limit_kp).
+constexpr double kStopStiffnessFactor = 10;
 
 // urdfdom reports through console_bridge; keep its last error for our own one-line message.
 class CapturingHandler : public console_bridge::OutputHandler {
@@ -591,6 +593,17 @@ void Loader::applyOverlay() {
     }
     if (hits == 0 && rule.pattern != "default")
       throw Error(of, rule.line, "joints." + rule.pattern, "matches no moving joint of " + m_.name);
+  }
+  // The stops follow the final gains, so that a joint's own kp rule moves its default stop too.
+  for (Joint& jt : m_.joints) {
+    std::optional<double> lkp, lkd;
+    for (const auto& rule : o.joint_rules) {
+      if (rule.pattern != "default" && !globMatch(rule.pattern, jt.name)) continue;
+      if (rule.limit_kp) lkp = rule.limit_kp;
+      if (rule.limit_kd) lkd = rule.limit_kd;
+    }
+    jt.limit_kp = lkp ? *lkp : kStopStiffnessFactor * jt.kp;
+    jt.limit_kd = lkd ? *lkd : std::sqrt(kStopStiffnessFactor) * jt.kd;
   }
 
   // Inertial rules multiply and add, so their order does not matter; a merged link has no inertial

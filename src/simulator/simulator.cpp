@@ -93,6 +93,7 @@ SimData::SimData(const Simulator& sim) : dyn(sim.model()) {
   damping_dtC.assign(m.nbody(), Mat6::Zero());
   tau = VecX::Zero(m.nv);
   extra_diag = VecX::Zero(m.nj());
+  servo_implicit.assign(m.nj(), 0);
   sensors.tau = VecX::Zero(m.nv);
 }
 
@@ -549,7 +550,25 @@ void step(const Simulator& sim, SimData& d, const VecX& q_desired) {
       diag = 0.0;
       ++s.clamped;
     }
-    d.tau[jt.v_index] = servo - jt.damping * vj;
+    d.servo_implicit[j] = diag > 0;
+    double stop = 0;
+    if (jt.limit_kp > 0 || jt.limit_kd > 0) {
+      // The hard stop, implicit like the servo and never clamped: it pushes back into the range and,
+      // under the exact law, never pulls. Smoothed over the contact smoothing length (read as rad).
+      const double below = jt.lower - qj, above = qj - jt.upper;
+      const bool low = below > above;
+      const double depth = low ? below : above, side = low ? 1.0 : -1.0;
+      const double eps = sim.options().contact_smoothing;
+      const double gate = smooth ? (depth > -kSmoothReach * eps ? sigmoid(depth / eps) : 0.0) : (depth > 0 ? 1.0 : 0.0);
+      if (gate > 0) {
+        const double kd_stop = implicit ? jt.limit_kd + dt * jt.limit_kp : jt.limit_kd;
+        const double spring = jt.limit_kp * (smooth ? eps * softplus(depth / eps) : depth);
+        stop = side * spring - gate * kd_stop * vj;
+        if (!smooth && side * stop < 0) stop = 0;  // leaving the stop faster than its spring returns
+        else if (implicit) diag += gate * dt * kd_stop;
+      }
+    }
+    d.tau[jt.v_index] = servo + stop - jt.damping * vj;
     if (implicit) diag += dt * jt.damping;
     d.extra_diag[j] = diag;
     s.tau[jt.v_index] = servo;  // corrected below by the implicit part
@@ -563,7 +582,7 @@ void step(const Simulator& sim, SimData& d, const VecX& q_desired) {
   if (implicit)
     for (int j = 0; j < m.nj(); ++j) {
       const Joint& jt = m.joints[j];
-      if (d.extra_diag[j] > dt * jt.damping) s.tau[jt.v_index] -= dt * (jt.kd + dt * jt.kp) * qdd[jt.v_index];
+      if (d.servo_implicit[j]) s.tau[jt.v_index] -= dt * (jt.kd + dt * jt.kp) * qdd[jt.v_index];
     }
   if (m.floating_base) {
     const Pose& root = dyn.oMj[0];
