@@ -431,6 +431,39 @@ TEST_F(Humanoid, AJointDrivenPastItsRangeRestsAtItsStop) {
   }
 }
 
+// Dropped 3 cm onto its soles, the robot's momentum changes by what its foot sensors read plus
+// gravity, through the landing: the sensors report the force each step applied, implicit dampers
+// included, and not the explicit kd v_n of the vertices that first touch.
+TEST_F(Humanoid, FootSensorsReadTheImpulseOfALanding) {
+  const Simulator sim(m_, Environment::flatGround());
+  SimData d(sim);
+  VecX q = standing();
+  q[2] += 0.03;
+  reset(sim, d, q, VecX::Zero(m_.nv));
+  Data data(m_);
+  const Vec3 p0 = momentum(m_, data, d.q, d.v).tail<3>();
+  const double dt = sim.options().dt;
+  Vec3 impulse = Vec3::Zero();
+  double peak = 0;
+  const VecX target = m_.postures.at("stand");
+  for (int k = 0; k < 400; ++k) {
+    const VecX before = d.q;
+    step(sim, d, target);
+    forwardKinematics(m_, data, before);  // the sensors are of the state the step started from
+    for (int side = 0; side < 2; ++side) {
+      const Pose foot = framePose(m_, data, side == 0 ? m_.left_foot : m_.right_foot);
+      impulse += dt * (foot.R * d.sensors.foot_wrench[side].head<3>());
+      peak = std::max(peak, d.sensors.foot_wrench[side].head<3>().norm());
+    }
+  }
+  const double T = 400 * dt;
+  const Vec3 change = momentum(m_, data, d.q, d.v).tail<3>() - p0 - T * m_.totalMass() * m_.gravity;
+  std::cout << "[          ] landing: sensor impulse " << impulse.z() << " N s, momentum change less gravity's "
+            << change.z() << " N s, peak foot force " << peak << " N\n";
+  ASSERT_GT(impulse.z(), 0.5 * T * m_.totalMass() * kG) << "the feet carried the robot";
+  EXPECT_NEAR(impulse.z(), change.z(), 0.01 * change.z());
+}
+
 TEST_F(Humanoid, SameInputsGiveTheSameTrajectoryBitForBit) {
   const Simulator sim(m_, Environment::flatGround());
   SimData a(sim), b(sim);

@@ -109,6 +109,11 @@ class Simulator {
   const std::vector<char>& envCollisionVertex() const { return env_collision_vertex_; }
   // Frames of the feet (Model::left_foot, right_foot) and the bodies carrying them, or -1.
   int footBody(int side) const { return foot_body_[side]; }
+  // Where ABA's lanes hold the foot body's acceleration (slot -1: the root's, Data::acc[0]).
+  struct Lane {
+    int slot = -1, lane = 0;
+  };
+  const Lane& footLane(int side) const { return foot_lane_[side]; }
   // Model::jvertices as three coordinate arrays (axis 0, 1, 2), so that the plane test of a cluster's
   // vertices runs as vector arithmetic.
   const double* jvertexAxis(int axis) const { return jvertex_axis_[axis].data(); }
@@ -132,6 +137,7 @@ class Simulator {
   SimOptions options_;
   std::vector<char> env_collision_vertex_;
   std::array<int, 2> foot_body_{-1, -1};
+  std::array<Lane, 2> foot_lane_{};
   std::array<std::vector<double>, 3> jvertex_axis_;
   std::vector<Box> body_box_;
   std::array<std::vector<double>, 6> cluster_box_axis_;

@@ -75,6 +75,11 @@ Simulator::Simulator(const Model& model, Environment env, SimOptions options)
   if (model.right_foot >= 0) foot_body_[1] = model.frames[model.right_foot].body;
 
   Data data(model);
+  for (int side = 0; side < 2; ++side)
+    for (size_t k = 0; k < data.lane_schedule.size() && foot_body_[side] > 0; ++k)
+      for (int l = 0; l < detail::kLanes; ++l)
+        if (data.lane_schedule[k].active[l] && data.lane_schedule[k].body[l] == foot_body_[side])
+          foot_lane_[side] = {static_cast<int>(k), l};
   forwardKinematics(model, data, model.neutral());
   self_pairs_ = simplan::selfCollisionPairs(model, data.oMb, model.self_collision_ignore);
 }
@@ -208,6 +213,20 @@ constexpr double kSmoothReach = 8;  // softplus(-8) = 3e-4 of kp eps: the force 
 
 inline double softplus(double z) { return z > 30 ? z : std::log1p(std::exp(z)); }
 inline double sigmoid(double z) { return 1 / (1 + std::exp(-z)); }
+
+// A world wrench (force; moment about the world origin) in frame `frame`: [force; moment about the
+// frame's origin], as the foot sensors report it.
+Vec6 wrenchInFrame(const Model& m, const SimData& d, int frame, const Vec3& force, const Vec3& moment) {
+  const Frame& fr = m.frames[frame];
+  const Pose& X = d.dyn.oMj[fr.body];
+  const Mat3 RB = X.R * m.bodies[fr.body].jQ.transpose();  // the body frame shares the joint frame's origin
+  const Mat3 R = RB * fr.placement.R;
+  const Vec3 p = X.p + RB * fr.placement.p;
+  Vec6 w;
+  w.head<3>() = R.transpose() * force;
+  w.tail<3>() = R.transpose() * (moment - p.cross(force));
+  return w;
+}
 
 template <bool Smooth>
 void contactForces(const Simulator& sim, SimData& d) {
@@ -496,17 +515,9 @@ void contactForces(const Simulator& sim, SimData& d) {
     if (side >= 0) foot_force[side] += wrench.tail<3>(), foot_moment[side] += wrench.head<3>();
   }
 
-  // Foot wrenches in the foot frames: moment about the frame origin.
   for (int side = 0; side < 2; ++side) {
     const int frame = side == 0 ? m.left_foot : m.right_foot;
-    if (frame < 0) continue;
-    const Frame& fr = m.frames[frame];
-    const Pose& X = d.dyn.oMj[fr.body];
-    const Mat3 RB = X.R * m.bodies[fr.body].jQ.transpose();  // the body frame shares the joint frame's origin
-    const Mat3 R = RB * fr.placement.R;
-    const Vec3 p = X.p + RB * fr.placement.p;
-    s.foot_wrench[side].head<3>() = R.transpose() * foot_force[side];
-    s.foot_wrench[side].tail<3>() = R.transpose() * (foot_moment[side] - p.cross(foot_force[side]));
+    if (frame >= 0) s.foot_wrench[side] = wrenchInFrame(m, d, frame, foot_force[side], foot_moment[side]);
   }
 }
 
@@ -578,7 +589,22 @@ void step(const Simulator& sim, SimData& d, const VecX& q_desired) {
   const detail::ImplicitBodyDamping contact{d.damping_dtC.data(), d.body_touching.data(), d.fext.data()};
   const VecX& qdd = detail::abaAfterKinematics(m, dyn, d.v, d.tau, nullptr, d.extra_diag.data(), &contact);
 
-  // Sensors of this step's state.
+  // Sensors of this step's state. A touching foot's implicit dampers add -dt C acc to the explicit
+  // contact force; without it a touchdown reads the explicit kd v_n of every vertex, which no step
+  // applies (the implicit solve caps it near the momentum the foot brings), and a plan is stopped
+  // at a foot wrench limit by a force that never acted.
+  for (int side = 0; side < 2; ++side) {
+    const int b = sim.footBody(side), frame = side == 0 ? m.left_foot : m.right_foot;
+    if (b < 0 || frame < 0 || !d.body_touching[b]) continue;
+    Vec6 acc = sim.footLane(side).slot < 0 ? dyn.acc[0] : Vec6();
+    if (sim.footLane(side).slot >= 0) {
+      const detail::LaneSlot& slot = dyn.lane_slots[sim.footLane(side).slot];
+      for (int i = 0; i < 6; ++i) acc[i] = slot.acc[i][sim.footLane(side).lane];
+    }
+    acc.tail<3>() += m.gravity;  // the lanes carry the gravity offset a_w = (0, -g)
+    const Vec6 f = -(d.damping_dtC[b] * acc);  // [moment about the world origin; force]
+    d.sensors.foot_wrench[side] += wrenchInFrame(m, d, frame, f.tail<3>(), f.head<3>());
+  }
   if (implicit)
     for (int j = 0; j < m.nj(); ++j) {
       const Joint& jt = m.joints[j];
