@@ -580,30 +580,30 @@ void Loader::applyOverlay() {
   const Overlay& o = *overlay_;
   const std::string& of = o.path;
 
+  // A stop that no rule gives follows the joint's final gains, so that a joint's own kp rule moves
+  // its default stop too.
+  std::vector<std::optional<double>> stop_kp(m_.joints.size()), stop_kd(m_.joints.size());
   for (const auto& rule : o.joint_rules) {
     int hits = 0;
-    for (Joint& jt : m_.joints) {
+    for (size_t j = 0; j < m_.joints.size(); ++j) {
+      Joint& jt = m_.joints[j];
       if (rule.pattern != "default" && !globMatch(rule.pattern, jt.name)) continue;
       ++hits;
       if (rule.armature) jt.armature = *rule.armature;
       if (rule.damping) jt.damping = *rule.damping;
       if (rule.kp) jt.kp = *rule.kp;
       if (rule.kd) jt.kd = *rule.kd;
+      if (rule.limit_kp) stop_kp[j] = rule.limit_kp;
+      if (rule.limit_kd) stop_kd[j] = rule.limit_kd;
       if (rule.encoder_offset) jt.encoder_offset = *rule.encoder_offset;
     }
     if (hits == 0 && rule.pattern != "default")
       throw Error(of, rule.line, "joints." + rule.pattern, "matches no moving joint of " + m_.name);
   }
-  // The stops follow the final gains, so that a joint's own kp rule moves its default stop too.
-  for (Joint& jt : m_.joints) {
-    std::optional<double> lkp, lkd;
-    for (const auto& rule : o.joint_rules) {
-      if (rule.pattern != "default" && !globMatch(rule.pattern, jt.name)) continue;
-      if (rule.limit_kp) lkp = rule.limit_kp;
-      if (rule.limit_kd) lkd = rule.limit_kd;
-    }
-    jt.limit_kp = lkp ? *lkp : kStopStiffnessFactor * jt.kp;
-    jt.limit_kd = lkd ? *lkd : std::sqrt(kStopStiffnessFactor) * jt.kd;
+  for (size_t j = 0; j < m_.joints.size(); ++j) {
+    Joint& jt = m_.joints[j];
+    jt.limit_kp = stop_kp[j].value_or(kStopStiffnessFactor * jt.kp);
+    jt.limit_kd = stop_kd[j].value_or(std::sqrt(kStopStiffnessFactor) * jt.kd);
   }
 
   // Inertial rules multiply and add, so their order does not matter; a merged link has no inertial

@@ -75,9 +75,9 @@ Simulator::Simulator(const Model& model, Environment env, SimOptions options)
   if (model.right_foot >= 0) foot_body_[1] = model.frames[model.right_foot].body;
 
   Data data(model);
-  for (int side = 0; side < 2; ++side)
-    for (size_t k = 0; k < data.lane_schedule.size() && foot_body_[side] > 0; ++k)
-      for (int l = 0; l < detail::kLanes; ++l)
+  for (size_t k = 0; k < data.lane_schedule.size(); ++k)
+    for (int l = 0; l < detail::kLanes; ++l)
+      for (int side = 0; side < 2; ++side)
         if (data.lane_schedule[k].active[l] && data.lane_schedule[k].body[l] == foot_body_[side])
           foot_lane_[side] = {static_cast<int>(k), l};
   forwardKinematics(model, data, model.neutral());
@@ -596,11 +596,10 @@ void step(const Simulator& sim, SimData& d, const VecX& q_desired) {
   for (int side = 0; side < 2; ++side) {
     const int b = sim.footBody(side), frame = side == 0 ? m.left_foot : m.right_foot;
     if (b < 0 || frame < 0 || !d.body_touching[b]) continue;
-    Vec6 acc = sim.footLane(side).slot < 0 ? dyn.acc[0] : Vec6();
-    if (sim.footLane(side).slot >= 0) {
-      const detail::LaneSlot& slot = dyn.lane_slots[sim.footLane(side).slot];
-      for (int i = 0; i < 6; ++i) acc[i] = slot.acc[i][sim.footLane(side).lane];
-    }
+    const Simulator::Lane& where = sim.footLane(side);
+    Vec6 acc = dyn.acc[0];
+    if (where.slot >= 0)
+      for (int i = 0; i < 6; ++i) acc[i] = dyn.lane_slots[where.slot].acc[i][where.lane];
     acc.tail<3>() += m.gravity;  // the lanes carry the gravity offset a_w = (0, -g)
     const Vec6 f = -(d.damping_dtC[b] * acc);  // [moment about the world origin; force]
     d.sensors.foot_wrench[side] += wrenchInFrame(m, d, frame, f.tail<3>(), f.head<3>());
