@@ -437,19 +437,17 @@ TEST(Identify, StandardDeviationsGrowWithTheResidualsCorrelationInTime) {
 }
 
 // A smoothed law leaves a bias that a fit under it cannot see; the exact law's residuals at the fit
-// can. On a noise-free log of the exact law with reset anchors, fitted under a 0.2 mm smoothing, the
+// can. On a noisy log of the exact law with reset anchors, fitted under a 0.5 mm smoothing, the
 // chord steps that the exact law with reset anchors asks for bring the values closer to the truth
 // in the data's own metric (each error over its noise std: what the log determines well counts
-// most), and the std covers them. Not every value need move toward its truth: the fit stops at
-// Ceres' iteration cap on a rough cost, where it stops differs between builds (-O1 against -O3),
-// and from one such stop a weakly determined trunk mass stepped away from its truth while contact
-// kp came from +361 to -13. Since the foot sensors read the force a step applied, implicit dampers
-// included (2026-12-24), the fit stops at kp +818 and the steps take it only to +788: the squared
-// sum falls from 546 to 542, toward the truth but by less than half. (From a 2 mm fit the steps
-// overshoot: they are local.)
+// most), by more than half, and the std covers them. Not every value need move toward its truth:
+// the fit stops at Ceres' iteration cap on a rough cost (its cost the same to five digits after 150
+// iterations). A 0.2 mm smoothing was the test's until the exact law rubbed on a vertex's first step
+// down, as the smoothed one does: the two then agree so well at 0.2 mm that the exact law's cost
+// has no chord step down from the fit. (From a 2 mm fit the steps overshoot: they are local.)
 TEST(Identify, TheExactLawsStepPointsFromASmoothedFitTowardTheTruth) {
   auto [xt, truth, log, cfg] = exactLawSquat(kNoisySignals);
-  useSmoothSim(cfg.options, 0.0002);
+  useSmoothSim(cfg.options, 0.0005);
   const IdentifySummary s = identify(biped(), {log}, cfg.params, cfg.options);
   ASSERT_TRUE(s.exact_measured) << s.report();
   ASSERT_EQ(s.exact_step_reset.size(), 3) << s.report();
@@ -469,7 +467,7 @@ TEST(Identify, TheExactLawsStepPointsFromASmoothedFitTowardTheTruth) {
   }
   EXPECT_GE(biased, 2) << "the smoothed law should bias the fit\n" << s.report();
   std::printf("error over the noise std, squared and summed: %.4g at the fit, %.4g after the steps\n", before, after);
-  EXPECT_LT(after, before) << s.report();
+  EXPECT_LT(after, 0.5 * before) << s.report();
   EXPECT_NE(s.report().find("(noise, exact law)"), std::string::npos) << s.report();
 }
 

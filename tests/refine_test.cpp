@@ -125,12 +125,16 @@ TEST(SmoothRollout, ApproachesTheExactRolloutAsTheSmoothingVanishes) {
     err.push_back(e_root);
     std::printf("smoothing %g: root %.3g m, score %.3g, P_f %.3g (relative errors; P_f %.4g, exact %.4g)\n", eps, e_root, e_score, e_pf, t.P_f, exact.P_f);
     if (eps == 1e-6) {
-      EXPECT_LT(e_root, 6e-4);  // 1.5 mm when the damper walked sticking anchors (fixed)
+      // 1.5 mm when the damper walked sticking anchors (fixed). 0.2 mm before the friction cone check
+      // after the solve, 1.0 mm since: it is a switch in both laws, met at the knees' touchdowns, and a
+      // step where the two take it differently parts this fall's rollouts for good (the same 1 mm at
+      // a smoothing of 1e-4 and 1e-6).
+      EXPECT_LT(e_root, 1.5e-3);
       EXPECT_LT(e_score, 0.01);
       // The worst instant of the foot wrench is an impact peak, decided within a step or two of each
-      // touchdown, where the two laws differ most (the exact one has no friction on a vertex's first
-      // step down): it agrees to about 25% here.
-      EXPECT_LT(e_pf, 0.3);
+      // touchdown: it agrees to 1e-8 here. It differed by 15 to 25% while the exact law had no friction
+      // on a vertex's first step down and the smoothed law had.
+      EXPECT_LT(e_pf, 0.05);
     }
   }
   EXPECT_LT(err[2], err[0]);

@@ -171,7 +171,10 @@ TEST(Simulator, ADenseMeshLinkSinksUnderThePatchLawAsItsReducedHullDoes) {
     bool ok_vertex = false;
     const double vertex = sink("vertex", mass, 0, ok_vertex);
     if (ok_vertex) {
-      EXPECT_LT(vertex, 0.1 * full);
+      // Stiffer by its vertex count. It diverged before the friction cone check after the solve; now
+      // it lands and rests on a few vertices of an edge, sinking 0.025 and 0.21 mm against the patch
+      // law's 0.13 and 1.3 mm.
+      EXPECT_LT(vertex, 0.3 * full);
     }
     std::printf("[ INFO     ] %.0f kg: patch law sinks %.3g mm (full hull) and %.3g mm (16 vertices); vertex law %s\n",
                 mass, 1e3 * full, 1e3 * cut, ok_vertex ? (std::to_string(1e3 * vertex) + " mm").c_str() : "diverged");
@@ -220,6 +223,42 @@ TEST(Simulator, BlockSticksBelowFrictionAngleAndSlidesAbove) {
   }
 }
 
+// A box landing with a sideways speed: in every step the friction applied (read from its momentum)
+// stays within mu times the normal force applied, and the box slides on as Coulomb friction lets it.
+// Each vertex's cap takes its explicit normal force, which the implicit normal damper can cancel
+// within the step; without the cone check after the solve the step after the impact applied 19
+// times mu f_n of friction.
+TEST(Simulator, ALandingBoxsFrictionStaysInsideTheCone) {
+  const double mu = 0.8;
+  const Model m = box(2.0, Vec3(0.2, 0.1, 0.05), "{kp: 8.18e4, kd: 2.34e3, kp_h: 8.18e4, kd_h: 2.34e3, mu: 0.8}", 0.02);
+  for (const auto& [vx, vz] : std::vector<std::pair<double, double>>{{1.0, -0.3}, {0.3, -1.0}, {1.0, -0.1}}) {
+    SCOPED_TRACE("landing at " + std::to_string(vz) + " m/s with " + std::to_string(vx) + " m/s sideways");
+    const Simulator sim(m, Environment::flatGround());
+    SimData d(sim);
+    VecX v = VecX::Zero(m.nv);
+    v[0] = vx, v[2] = vz;  // the root frame is the world's: the box is upright
+    reset(sim, d, placed(m, Vec3(0, 0, 0.0255)), v);
+    Data data(m);
+    const double dt = sim.options().dt, mass = m.totalMass();
+    double worst = 0, touchdown = -1, speed_then = 0;
+    for (int k = 0; k < 200; ++k) {
+      const Vec3 p = momentum(m, data, d.q, d.v).tail<3>();
+      step(sim, d, VecX());
+      const Vec3 f = (momentum(m, data, d.q, d.v).tail<3>() - p) / dt - mass * m.gravity;
+      if (f.z() > 1) {
+        worst = std::max(worst, f.head<2>().norm() / f.z());
+        if (touchdown < 0) touchdown = d.time, speed_then = d.v[0];
+      }
+    }
+    ASSERT_GT(touchdown, 0) << "the box landed";
+    EXPECT_LE(worst, mu * 1.05) << "friction over the normal force applied, worst step";
+    // Coulomb friction takes off at most mu g per second of sideways speed once it has landed.
+    if (d.v[0] > 1e-3) {
+      EXPECT_LE(speed_then - d.v[0], mu * kG * (d.time - touchdown) * 1.05);
+    }
+  }
+}
+
 TEST(Simulator, SphereRollsDownAnInclineWithoutSlipping) {
   // A solid sphere rolling without slipping accelerates at 5/7 g sin(slope), sliding at g sin(slope).
   const double r = 0.1, mass = 2.0, slope = 0.2;
@@ -234,17 +273,24 @@ TEST(Simulator, SphereRollsDownAnInclineWithoutSlipping) {
   reset(sim, d, placed(m, R * Vec3(0, 0, r)), VecX::Zero(m.nv));
   const Vec3 down = R * Vec3::UnitX();
   std::vector<double> s;
+  // No slip: the contact point is at rest, v = w x r (root-frame velocities of a root at the centre).
+  // Its speed over the sphere's, averaged over the last second: the sampled sphere rolls from vertex to
+  // vertex, and the ratio at one instant wanders between 1 and 2%; sliding without rolling would be 1.
+  double slip = 0;
+  int samples = 0;
   for (int k = 0; k <= 1500; ++k) {
     if (k % 500 == 0) s.push_back(d.q.head<3>().dot(down));
     step(sim, d, VecX());
+    if (k >= 500) {
+      const Mat3 Rb = Eigen::Quaterniond(d.q[6], d.q[3], d.q[4], d.q[5]).toRotationMatrix();
+      const Vec3 v = Rb * d.v.head<3>(), w = Rb * d.v.segment<3>(3);
+      slip += (v + w.cross(-r * (R * Vec3::UnitZ()))).norm() / v.norm();
+      ++samples;
+    }
   }
   const double a = (s[3] - 2 * s[2] + s[1]) / (0.5 * 0.5);
   EXPECT_NEAR(a, 5.0 / 7.0 * kG * std::sin(slope), 0.03 * kG * std::sin(slope));
-  // No slip: the contact point is at rest, v = w x r (root-frame velocities of a root at the centre).
-  const Mat3 Rb = Eigen::Quaterniond(d.q[6], d.q[3], d.q[4], d.q[5]).toRotationMatrix();
-  const Vec3 v = Rb * d.v.head<3>(), w = Rb * d.v.segment<3>(3);
-  const Vec3 contact_velocity = v + w.cross(-r * (R * Vec3::UnitZ()));
-  EXPECT_LT(contact_velocity.norm(), 0.02 * v.norm()) << "v " << v.transpose() << " w " << w.transpose();
+  EXPECT_LT(slip / samples, 0.02);
 }
 
 TEST(Simulator, DampedDropLosesEnergy) {

@@ -109,11 +109,11 @@ class Simulator {
   const std::vector<char>& envCollisionVertex() const { return env_collision_vertex_; }
   // Frames of the feet (Model::left_foot, right_foot) and the bodies carrying them, or -1.
   int footBody(int side) const { return foot_body_[side]; }
-  // Where ABA's lanes hold the foot body's acceleration (slot -1: the root's, Data::acc[0]).
+  // Where ABA's lanes hold a body's acceleration (slot -1: the root's, Data::acc[0]).
   struct Lane {
     int slot = -1, lane = 0;
   };
-  const Lane& footLane(int side) const { return foot_lane_[side]; }
+  const Lane& bodyLane(int body) const { return body_lane_[body]; }
   // Model::jvertices as three coordinate arrays (axis 0, 1, 2), so that the plane test of a cluster's
   // vertices runs as vector arithmetic.
   const double* jvertexAxis(int axis) const { return jvertex_axis_[axis].data(); }
@@ -137,7 +137,7 @@ class Simulator {
   SimOptions options_;
   std::vector<char> env_collision_vertex_;
   std::array<int, 2> foot_body_{-1, -1};
-  std::array<Lane, 2> foot_lane_{};
+  std::vector<Lane> body_lane_;
   std::array<std::vector<double>, 3> jvertex_axis_;
   std::vector<Box> body_box_;
   std::array<std::vector<double>, 6> cluster_box_axis_;
@@ -158,6 +158,15 @@ struct SimData {
   std::vector<char> cluster_touching;  // (nclusters) likewise per vertex cluster
   std::vector<Vec6> fext;      // (nbody) contact forces, world-frame spatial
   std::vector<Mat6> damping_dtC;  // (nbody) dt x contact damping matrix, taken implicitly (simulator.cpp)
+  // (nbody) per touching body, for the friction cone check after the solve
+  struct BodyFriction {
+    Vec6 wrench_t = Vec6::Zero();  // the explicit friction forces, as a spatial force
+    Mat6 dtC_t = Mat6::Zero();     // the part of damping_dtC that damps tangential motion
+    Vec3 normal = Vec3::UnitZ();   // the surface normal of its vertices
+    double mu_fn = 0, fn = 0;      // sums over its rubbing vertices of mu f_n and f_n (explicit)
+    bool one_normal = false, have_normal = false;
+  };
+  std::vector<BodyFriction> friction;
   VecX tau;                    // (nv) scratch: explicit joint torques
   VecX extra_diag;             // (nj) scratch: implicit PD, stop and damping diagonal
   std::vector<char> servo_implicit;  // (nj) scratch: the servo was implicit (not clamped) this step

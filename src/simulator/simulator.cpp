@@ -75,11 +75,10 @@ Simulator::Simulator(const Model& model, Environment env, SimOptions options)
   if (model.right_foot >= 0) foot_body_[1] = model.frames[model.right_foot].body;
 
   Data data(model);
+  body_lane_.assign(model.nbody(), Lane{});
   for (size_t k = 0; k < data.lane_schedule.size(); ++k)
     for (int l = 0; l < detail::kLanes; ++l)
-      for (int side = 0; side < 2; ++side)
-        if (data.lane_schedule[k].active[l] && data.lane_schedule[k].body[l] == foot_body_[side])
-          foot_lane_[side] = {static_cast<int>(k), l};
+      if (data.lane_schedule[k].active[l]) body_lane_[data.lane_schedule[k].body[l]] = {static_cast<int>(k), l};
   forwardKinematics(model, data, model.neutral());
   self_pairs_ = simplan::selfCollisionPairs(model, data.oMb, model.self_collision_ignore);
 }
@@ -96,6 +95,7 @@ SimData::SimData(const Simulator& sim) : dyn(sim.model()) {
   cluster_touching.assign(m.clusters.size(), 0);
   fext.assign(m.nbody(), Vec6::Zero());
   damping_dtC.assign(m.nbody(), Mat6::Zero());
+  friction.assign(m.nbody(), BodyFriction{});
   tau = VecX::Zero(m.nv);
   extra_diag = VecX::Zero(m.nj());
   servo_implicit.assign(m.nj(), 0);
@@ -293,6 +293,12 @@ void contactForces(const Simulator& sim, SimData& d) {
     Vec3 a1 = Vec3::Zero(), b1 = Vec3::Zero(), n0 = Vec3::Zero();
     Sym3 a2, b2;
     Mat6& C = d.damping_dtC[b];
+    // What the friction cone check after the solve needs (exact law, one surface normal).
+    SimData::BodyFriction& fr = d.friction[b];
+    fr.wrench_t.setZero();
+    fr.mu_fn = fr.fn = 0;
+    fr.one_normal = true;
+    fr.have_normal = false;
     bool any = false;
     unsigned near4 = 0;
     // The patch law shares the body's contact among its vertices by depth, so it needs the sum of
@@ -416,6 +422,12 @@ void contactForces(const Simulator& sim, SimData& d) {
               d.anchor[i] = x;
             }
             const Vec3 f = fn * n + ft;
+            if (!fr.have_normal) fr.normal = n, fr.have_normal = true;
+            else if (n != fr.normal) fr.one_normal = false;
+            fr.wrench_t.head<3>() += x.cross(ft);
+            fr.wrench_t.tail<3>() += ft;
+            fr.mu_fn += cp.mu * fn;
+            fr.fn += fn;
             const double bn = cp.kd * gate * dfn - a;  // the normal damper beyond the isotropic a
             if (a != 0) {
               a0 += a;
@@ -437,12 +449,16 @@ void contactForces(const Simulator& sim, SimData& d) {
           if (env_vertex[i]) s.env_collision_depth += depth;
           const double fn = std::max(0.0, cp.kp * depth - cp.kd * vn);  // never pulls
           Vec3 f = fn * n;
+          if (!fr.have_normal) fr.normal = n, fr.have_normal = true;
+          else if (n != fr.normal) fr.one_normal = false;
           double a = 0, bn = fn > 0 ? cp.kd : 0.0;
           if (!d.anchored[i]) {
-            // First step below the surface: the anchor is where the vertex touched.
+            // First step below the surface: the anchor is where the vertex touched, and its damper
+            // already rubs (a landing's friction impulse is taken in the step that takes its normal one).
             d.anchor[i] = x;
             d.anchored[i] = 1;
-          } else if (fn > 0) {
+          }
+          if (fn > 0) {
             Vec3 stretch = x - d.anchor[i];
             stretch -= n.dot(stretch) * n;
             const Vec3 vt = vel - vn * n;
@@ -462,6 +478,10 @@ void contactForces(const Simulator& sim, SimData& d) {
               bn = cp.kd - cp.kd_h;
             }
             f += ft;
+            fr.wrench_t.head<3>() += x.cross(ft);
+            fr.wrench_t.tail<3>() += ft;
+            fr.mu_fn += cp.mu * fn;
+            fr.fn += fn;
           } else {
             d.anchor[i] = x;  // leaving: no normal force, so no friction either
           }
@@ -502,12 +522,25 @@ void contactForces(const Simulator& sim, SimData& d) {
       C.bottomLeftCorner<3, 3>() -= n0 * Nb1.transpose();
       C.bottomRightCorner<3, 3>() += b0 * (n0 * n0.transpose());
     }
+    fr.dtC_t.setZero();
     if (a0 != 0) {
-      C.topLeftCorner<3, 3>() += a2.trace() * Mat3::Identity() - a2.matrix();
+      Mat6& T = fr.dtC_t;  // the isotropic dampers' tangential part: a (I - n0 n0^T) per vertex
+      T.topLeftCorner<3, 3>() = a2.trace() * Mat3::Identity() - a2.matrix();
       const Mat3 A1 = skew(a1);
-      C.topRightCorner<3, 3>() += A1;
-      C.bottomLeftCorner<3, 3>() -= A1;
-      C.bottomRightCorner<3, 3>().diagonal().array() += a0;
+      T.topRightCorner<3, 3>() = A1;
+      T.bottomLeftCorner<3, 3>() = -A1;
+      T.bottomRightCorner<3, 3>().diagonal().array() = a0;
+      C += T;
+      if (fr.one_normal) {
+        const Vec3& n1 = fr.normal;
+        const Mat3 N = skew(n1);
+        const Vec3 Na1 = N * a1;
+        T.topLeftCorner<3, 3>() -= N * a2.matrix() * N.transpose();
+        T.topRightCorner<3, 3>() += Na1 * n1.transpose();
+        T.bottomLeftCorner<3, 3>() += n1 * Na1.transpose();
+        T.bottomRightCorner<3, 3>() -= a0 * (n1 * n1.transpose());
+      }
+      T *= dt;
     }
     C *= dt;
     // The wrench is about the world origin, as the foot's force and moment are.
@@ -589,6 +622,43 @@ void step(const Simulator& sim, SimData& d, const VecX& q_desired) {
   const detail::ImplicitBodyDamping contact{d.damping_dtC.data(), d.body_touching.data(), d.fext.data()};
   const VecX& qdd = detail::abaAfterKinematics(m, dyn, d.v, d.tau, nullptr, d.extra_diag.data(), &contact);
 
+  // A body's true spatial acceleration from the solve (the lanes carry the gravity offset (0, -g)).
+  const auto accelerationOf = [&](int b) {
+    const Simulator::Lane& where = sim.bodyLane(b);
+    Vec6 acc = dyn.acc[0];
+    if (where.slot >= 0)
+      for (int i = 0; i < 6; ++i) acc[i] = dyn.lane_slots[where.slot].acc[i][where.lane];
+    acc.tail<3>() += m.gravity;
+    return acc;
+  };
+  // The friction cone on the force applied. Each vertex's cap mu f_n takes its explicit normal force,
+  // which the implicit normal damper can cancel within the step: at touchdown the friction applied
+  // was then many times mu times the normal force applied. A body whose applied friction passes
+  // mu_eff times its applied normal force (one surface normal) gets that friction scaled onto the cone
+  // as an explicit force in place of its tangential dampers, and the step is solved again. Under the
+  // smoothed law too, so that it still tends to the exact one; there the check is a switch, met at
+  // touchdowns.
+  bool resolve = false;
+  for (int b = 0; b < m.nbody(); ++b) {
+    const SimData::BodyFriction& fr = d.friction[b];
+    if (!d.body_touching[b] || !fr.one_normal || fr.fn <= 0) continue;
+    const Vec3 f = d.fext[b].tail<3>() - (d.damping_dtC[b] * accelerationOf(b)).tail<3>();
+    const double normal = fr.normal.dot(f);
+    const double cap = normal > 0 ? fr.mu_fn / fr.fn * normal : 0.0;
+    const double rub = (f - normal * fr.normal).norm();
+    // A tenth over is left alone: a rocking or sliding body passes the cone by the normal dampers'
+    // share of a step, a few percent, and a switch taken there every step parts the smoothed law's
+    // rollouts from the exact law's. The touchdowns it is for pass it many times over.
+    if (rub <= cap * 1.1) continue;
+    // The friction applied (explicit and implicit) scaled onto the cone, now explicit: it was more
+    // than the cap could give, so the cap alone does not reverse the slip within the step.
+    const Vec6 applied = fr.wrench_t - fr.dtC_t * accelerationOf(b);
+    d.fext[b] += (cap / rub) * applied - fr.wrench_t;
+    d.damping_dtC[b] -= fr.dtC_t;
+    resolve = true;
+  }
+  if (resolve) detail::abaAfterKinematics(m, dyn, d.v, d.tau, nullptr, d.extra_diag.data(), &contact);  // into qdd
+
   // Sensors of this step's state. A touching foot's implicit dampers add -dt C acc to the explicit
   // contact force; without it a touchdown reads the explicit kd v_n of every vertex, which no step
   // applies (the implicit solve caps it near the momentum the foot brings), and a plan is stopped
@@ -596,13 +666,8 @@ void step(const Simulator& sim, SimData& d, const VecX& q_desired) {
   for (int side = 0; side < 2; ++side) {
     const int b = sim.footBody(side), frame = side == 0 ? m.left_foot : m.right_foot;
     if (b < 0 || frame < 0 || !d.body_touching[b]) continue;
-    const Simulator::Lane& where = sim.footLane(side);
-    Vec6 acc = dyn.acc[0];
-    if (where.slot >= 0)
-      for (int i = 0; i < 6; ++i) acc[i] = dyn.lane_slots[where.slot].acc[i][where.lane];
-    acc.tail<3>() += m.gravity;  // the lanes carry the gravity offset a_w = (0, -g)
-    const Vec6 f = -(d.damping_dtC[b] * acc);  // [moment about the world origin; force]
-    d.sensors.foot_wrench[side] += wrenchInFrame(m, d, frame, f.tail<3>(), f.head<3>());
+    const Vec6 f = d.fext[b] - d.damping_dtC[b] * accelerationOf(b);  // [moment about the world origin; force]
+    d.sensors.foot_wrench[side] = wrenchInFrame(m, d, frame, f.tail<3>(), f.head<3>());
   }
   if (implicit)
     for (int j = 0; j < m.nj(); ++j) {
