@@ -158,12 +158,16 @@ struct SimData {
   std::vector<char> cluster_touching;  // (nclusters) likewise per vertex cluster
   std::vector<Vec6> fext;      // (nbody) contact forces, world-frame spatial
   std::vector<Mat6> damping_dtC;  // (nbody) dt x contact damping matrix, taken implicitly (simulator.cpp)
-  // (nbody) per touching body, for the friction cone check after the solve
+  // (nbody) per touching body, for the friction cone check after the solve: sums over its vertices
+  // that press, from which the rare body that passes the cone rebuilds its friction wrench (the
+  // contact wrench less the normal forces') and its tangential dampers.
   struct BodyFriction {
-    Vec6 wrench_t = Vec6::Zero();  // the explicit friction forces, as a spatial force
-    Mat6 dtC_t = Mat6::Zero();     // the part of damping_dtC that damps tangential motion
-    Vec3 normal = Vec3::UnitZ();   // the surface normal of its vertices
-    double mu_fn = 0, fn = 0;      // sums over its rubbing vertices of mu f_n and f_n (explicit)
+    Vec3 fn_x = Vec3::Zero();     // sum of f_n x (explicit normal forces, world frame)
+    Vec3 normal = Vec3::UnitZ();  // the surface normal of its vertices
+    double mu_fn = 0, fn = 0;     // sums of mu f_n and f_n
+    double a0 = 0;                // the isotropic dampers a_i: sum of a_i, a_i x_i, a_i x_i x_i^T
+    Vec3 a1 = Vec3::Zero();
+    std::array<double, 6> a2{};   // xx, xy, xz, yy, yz, zz
     bool one_normal = false, have_normal = false;
   };
   std::vector<BodyFriction> friction;

@@ -295,8 +295,8 @@ void contactForces(const Simulator& sim, SimData& d) {
     Mat6& C = d.damping_dtC[b];
     // What the friction cone check after the solve needs (exact law, one surface normal).
     SimData::BodyFriction& fr = d.friction[b];
-    fr.wrench_t.setZero();
-    fr.mu_fn = fr.fn = 0;
+    fr.fn_x.setZero();
+    fr.mu_fn = fr.fn = fr.a0 = 0;
     fr.one_normal = true;
     fr.have_normal = false;
     bool any = false;
@@ -424,8 +424,7 @@ void contactForces(const Simulator& sim, SimData& d) {
             const Vec3 f = fn * n + ft;
             if (!fr.have_normal) fr.normal = n, fr.have_normal = true;
             else if (n != fr.normal) fr.one_normal = false;
-            fr.wrench_t.head<3>() += x.cross(ft);
-            fr.wrench_t.tail<3>() += ft;
+            fr.fn_x += fn * x;
             fr.mu_fn += cp.mu * fn;
             fr.fn += fn;
             const double bn = cp.kd * gate * dfn - a;  // the normal damper beyond the isotropic a
@@ -478,8 +477,7 @@ void contactForces(const Simulator& sim, SimData& d) {
               bn = cp.kd - cp.kd_h;
             }
             f += ft;
-            fr.wrench_t.head<3>() += x.cross(ft);
-            fr.wrench_t.tail<3>() += ft;
+            fr.fn_x += fn * x;
             fr.mu_fn += cp.mu * fn;
             fr.fn += fn;
           } else {
@@ -522,25 +520,13 @@ void contactForces(const Simulator& sim, SimData& d) {
       C.bottomLeftCorner<3, 3>() -= n0 * Nb1.transpose();
       C.bottomRightCorner<3, 3>() += b0 * (n0 * n0.transpose());
     }
-    fr.dtC_t.setZero();
     if (a0 != 0) {
-      Mat6& T = fr.dtC_t;  // the isotropic dampers' tangential part: a (I - n0 n0^T) per vertex
-      T.topLeftCorner<3, 3>() = a2.trace() * Mat3::Identity() - a2.matrix();
+      C.topLeftCorner<3, 3>() += a2.trace() * Mat3::Identity() - a2.matrix();
       const Mat3 A1 = skew(a1);
-      T.topRightCorner<3, 3>() = A1;
-      T.bottomLeftCorner<3, 3>() = -A1;
-      T.bottomRightCorner<3, 3>().diagonal().array() = a0;
-      C += T;
-      if (fr.one_normal) {
-        const Vec3& n1 = fr.normal;
-        const Mat3 N = skew(n1);
-        const Vec3 Na1 = N * a1;
-        T.topLeftCorner<3, 3>() -= N * a2.matrix() * N.transpose();
-        T.topRightCorner<3, 3>() += Na1 * n1.transpose();
-        T.bottomLeftCorner<3, 3>() += n1 * Na1.transpose();
-        T.bottomRightCorner<3, 3>() -= a0 * (n1 * n1.transpose());
-      }
-      T *= dt;
+      C.topRightCorner<3, 3>() += A1;
+      C.bottomLeftCorner<3, 3>() -= A1;
+      C.bottomRightCorner<3, 3>().diagonal().array() += a0;
+      fr.a0 = a0, fr.a1 = a1, fr.a2 = {a2.xx, a2.xy, a2.xz, a2.yy, a2.yz, a2.zz};
     }
     C *= dt;
     // The wrench is about the world origin, as the foot's force and moment are.
@@ -552,6 +538,23 @@ void contactForces(const Simulator& sim, SimData& d) {
     const int frame = side == 0 ? m.left_foot : m.right_foot;
     if (frame >= 0) s.foot_wrench[side] = wrenchInFrame(m, d, frame, foot_force[side], foot_moment[side]);
   }
+}
+
+
+// dt times the tangential part of a body's isotropic contact dampers, sum a_i (I - n n^T) per vertex
+// mapped to spatial velocity: the part of SimData::damping_dtC that the friction cone check takes out.
+Mat6 tangentialDamping(const SimData::BodyFriction& fr, double dt) {
+  if (fr.a0 == 0) return Mat6::Zero();  // no damper rubbed this step (a1 and a2 are then last step's)
+  Sym3 a2;
+  a2.xx = fr.a2[0], a2.xy = fr.a2[1], a2.xz = fr.a2[2], a2.yy = fr.a2[3], a2.yz = fr.a2[4], a2.zz = fr.a2[5];
+  Mat6 T;
+  const Mat3 A1 = skew(fr.a1), N = skew(fr.normal);
+  const Vec3 Na1 = N * fr.a1, n = fr.normal;
+  T.topLeftCorner<3, 3>() = a2.trace() * Mat3::Identity() - a2.matrix() - N * a2.matrix() * N.transpose();
+  T.topRightCorner<3, 3>() = A1 + Na1 * n.transpose();
+  T.bottomLeftCorner<3, 3>() = -A1 + n * Na1.transpose();
+  T.bottomRightCorner<3, 3>() = fr.a0 * (Mat3::Identity() - n * n.transpose());
+  return dt * T;
 }
 
 }  // namespace
@@ -642,7 +645,8 @@ void step(const Simulator& sim, SimData& d, const VecX& q_desired) {
   for (int b = 0; b < m.nbody(); ++b) {
     const SimData::BodyFriction& fr = d.friction[b];
     if (!d.body_touching[b] || !fr.one_normal || fr.fn <= 0) continue;
-    const Vec3 f = d.fext[b].tail<3>() - (d.damping_dtC[b] * accelerationOf(b)).tail<3>();
+    const Vec6 acc = accelerationOf(b);
+    const Vec3 f = d.fext[b].tail<3>() - d.damping_dtC[b].bottomRows<3>() * acc;
     const double normal = fr.normal.dot(f);
     const double cap = normal > 0 ? fr.mu_fn / fr.fn * normal : 0.0;
     const double rub = (f - normal * fr.normal).norm();
@@ -652,9 +656,12 @@ void step(const Simulator& sim, SimData& d, const VecX& q_desired) {
     if (rub <= cap * 1.1) continue;
     // The friction applied (explicit and implicit) scaled onto the cone, now explicit: it was more
     // than the cap could give, so the cap alone does not reverse the slip within the step.
-    const Vec6 applied = fr.wrench_t - fr.dtC_t * accelerationOf(b);
-    d.fext[b] += (cap / rub) * applied - fr.wrench_t;
-    d.damping_dtC[b] -= fr.dtC_t;
+    Vec6 friction = d.fext[b];
+    friction.head<3>() -= fr.fn_x.cross(fr.normal);
+    friction.tail<3>() -= fr.fn * fr.normal;
+    const Mat6 T = tangentialDamping(fr, dt);
+    d.fext[b] += (cap / rub) * (friction - T * acc) - friction;
+    d.damping_dtC[b] -= T;
     resolve = true;
   }
   if (resolve) detail::abaAfterKinematics(m, dyn, d.v, d.tau, nullptr, d.extra_diag.data(), &contact);  // into qdd
