@@ -246,7 +246,6 @@ void contactForces(const Simulator& sim, SimData& d) {
   s.touching = s.sticking = s.sliding = s.env_collisions = 0;
   s.contact_force = 0;
   s.env_collision_depth = 0;
-  Vec3 foot_force[2] = {Vec3::Zero(), Vec3::Zero()}, foot_moment[2] = {Vec3::Zero(), Vec3::Zero()};
 
   const double dt = sim.options().dt;
   const size_t np = env.planes.size();
@@ -293,7 +292,7 @@ void contactForces(const Simulator& sim, SimData& d) {
     Vec3 a1 = Vec3::Zero(), b1 = Vec3::Zero(), n0 = Vec3::Zero();
     Sym3 a2, b2;
     Mat6& C = d.damping_dtC[b];
-    // What the friction cone check after the solve needs (exact law, one surface normal).
+    // What the friction cone check after the solve needs.
     SimData::BodyFriction& fr = d.friction[b];
     fr.fn_x.setZero();
     fr.mu_fn = fr.fn = fr.a0 = 0;
@@ -529,17 +528,8 @@ void contactForces(const Simulator& sim, SimData& d) {
       fr.a0 = a0, fr.a1 = a1, fr.a2 = {a2.xx, a2.xy, a2.xz, a2.yy, a2.yz, a2.zz};
     }
     C *= dt;
-    // The wrench is about the world origin, as the foot's force and moment are.
-    const int side = b == sim.footBody(0) ? 0 : b == sim.footBody(1) ? 1 : -1;
-    if (side >= 0) foot_force[side] += wrench.tail<3>(), foot_moment[side] += wrench.head<3>();
-  }
-
-  for (int side = 0; side < 2; ++side) {
-    const int frame = side == 0 ? m.left_foot : m.right_foot;
-    if (frame >= 0) s.foot_wrench[side] = wrenchInFrame(m, d, frame, foot_force[side], foot_moment[side]);
   }
 }
-
 
 // dt times the tangential part of a body's isotropic contact dampers, sum a_i (I - n n^T) per vertex
 // mapped to spatial velocity: the part of SimData::damping_dtC that the friction cone check takes out.
@@ -672,8 +662,9 @@ void step(const Simulator& sim, SimData& d, const VecX& q_desired) {
   // at a foot wrench limit by a force that never acted.
   for (int side = 0; side < 2; ++side) {
     const int b = sim.footBody(side), frame = side == 0 ? m.left_foot : m.right_foot;
-    if (b < 0 || frame < 0 || !d.body_touching[b]) continue;
-    const Vec6 f = d.fext[b] - d.damping_dtC[b] * accelerationOf(b);  // [moment about the world origin; force]
+    if (frame < 0) continue;
+    // [moment about the world origin; force]
+    const Vec6 f = b >= 0 && d.body_touching[b] ? Vec6(d.fext[b] - d.damping_dtC[b] * accelerationOf(b)) : Vec6::Zero();
     d.sensors.foot_wrench[side] = wrenchInFrame(m, d, frame, f.tail<3>(), f.head<3>());
   }
   if (implicit)
