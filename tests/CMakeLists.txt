@@ -2,7 +2,7 @@ find_package(GTest REQUIRED CONFIG)
 include(GoogleTest)
 
 # One binary for every test file: on 2 cores, linking one executable beats linking a dozen.
-add_executable(simplan_tests
+set(SIMPLAN_ALL_TEST_SOURCES
   test_util.cpp
   geometry_test.cpp
   robot_loader_test.cpp
@@ -24,9 +24,19 @@ add_executable(simplan_tests
   files_test.cpp
   init_robot_test.cpp
   experiment_test.cpp
+  identify_test.cpp
+  replay_test.cpp
+  mpi_test.cpp
 )
-# Model identification (issue 6).
-target_sources(simplan_tests PRIVATE identify_test.cpp)
+# A run that takes a few suites compiles only their files (scripts/test's ThreadSanitizer run):
+# test_util.cpp and the files listed here, or every file when empty.
+set(SIMPLAN_TEST_FILES "" CACHE STRING "test files to build (test_util.cpp always), ';'-separated; empty: all")
+if(SIMPLAN_TEST_FILES)
+  set(SIMPLAN_TEST_SOURCES test_util.cpp ${SIMPLAN_TEST_FILES})
+else()
+  set(SIMPLAN_TEST_SOURCES ${SIMPLAN_ALL_TEST_SOURCES})
+endif()
+add_executable(simplan_tests ${SIMPLAN_TEST_SOURCES})
 target_include_directories(simplan_tests PRIVATE ${CMAKE_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(simplan_tests PRIVATE
   SIMPLAN_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
@@ -51,8 +61,7 @@ add_test(NAME SimToReal.EveryStepFeedsTheNext
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/docs/sim_to_real_loop.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 set_tests_properties(SimToReal.EveryStepFeedsTheNext PROPERTIES TIMEOUT 600)
 
-# simplan replay (MuJoCo) and MPI across ranks.
-target_sources(simplan_tests PRIVATE replay_test.cpp mpi_test.cpp)
+# MPI across ranks.
 if(SIMPLAN_WITH_MPI)
   target_compile_definitions(simplan_tests PRIVATE SIMPLAN_TESTS_WITH_MPI)
 endif()
