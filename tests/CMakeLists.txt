@@ -37,6 +37,10 @@ else()
   set(SIMPLAN_TEST_SOURCES ${SIMPLAN_ALL_TEST_SOURCES})
 endif()
 add_executable(simplan_tests ${SIMPLAN_TEST_SOURCES})
+# A unity build (CMAKE_UNITY_BUILD, scripts/test's sanitizer runs) leaves the tests as they are: each
+# file keeps helpers of its own (a temporary folder, a robot path) in an anonymous namespace, and one
+# translation unit of several files would see them twice.
+set_target_properties(simplan_tests PROPERTIES UNITY_BUILD OFF)
 target_include_directories(simplan_tests PRIVATE ${CMAKE_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(simplan_tests PRIVATE
   SIMPLAN_SOURCE_DIR="${CMAKE_SOURCE_DIR}"

@@ -31,10 +31,6 @@ bool visible(const Row& r) {
   return !r.is_reference && (r.diverged || !(r.errors.max_joint <= kVisibleMax && r.errors.max_attitude <= kVisibleMax));
 }
 
-nlohmann::ordered_json number(double x) {
-  return std::isfinite(x) ? nlohmann::ordered_json(x) : nlohmann::ordered_json(nullptr);
-}
-
 nlohmann::ordered_json toJson(const Table& t) {
   nlohmann::ordered_json j;
   j["scenario"] = t.scenario;
@@ -47,10 +43,10 @@ nlohmann::ordered_json toJson(const Table& t) {
     row["dt"] = r.dt;
     row["is_reference"] = r.is_reference;
     row["diverged"] = r.diverged;
-    row["rms_joint_rad"] = number(r.errors.rms_joint);
-    row["rms_attitude_rad"] = number(r.errors.rms_attitude);
-    row["max_joint_rad"] = number(r.errors.max_joint);
-    row["max_attitude_rad"] = number(r.errors.max_attitude);
+    row["rms_joint_rad"] = jsonNumber(r.errors.rms_joint);
+    row["rms_attitude_rad"] = jsonNumber(r.errors.rms_attitude);
+    row["max_joint_rad"] = jsonNumber(r.errors.max_joint);
+    row["max_attitude_rad"] = jsonNumber(r.errors.max_attitude);
     row["wall_s"] = r.wall;
     row["steps"] = r.steps;
     row["clamped_steps"] = r.clamped_steps;

@@ -20,10 +20,6 @@ namespace simplan::cli {
 
 namespace {
 
-nlohmann::ordered_json number(double x) {
-  return std::isfinite(x) ? nlohmann::ordered_json(x) : nlohmann::ordered_json(nullptr);
-}
-
 struct Result {
   int budget = 0;  // 0: the full geometry
   int vertices = 0;
@@ -108,10 +104,10 @@ int runBenchVertices(const BenchVerticesArgs& args) {
       say("  %12s  %8d  %13s  %10s  %7s  %13.4f  %13.4f  %17.4f  %15.4f   (the time step's own error)\n",
                   "full, 0.5 ms", half.vertices, "", "", "", half.root_end, half.root_rms, half.errors.rms_attitude,
                   half.errors.rms_joint);
-    out["half_step_errors"][name] = {{"root_end_error_m", number(half.root_end)},
-                                     {"root_rms_error_m", number(half.root_rms)},
-                                     {"rms_attitude_rad", number(half.errors.rms_attitude)},
-                                     {"rms_joint_rad", number(half.errors.rms_joint)}};
+    out["half_step_errors"][name] = {{"root_end_error_m", jsonNumber(half.root_end)},
+                                     {"root_rms_error_m", jsonNumber(half.root_rms)},
+                                     {"rms_attitude_rad", jsonNumber(half.errors.rms_attitude)},
+                                     {"rms_joint_rad", jsonNumber(half.errors.rms_joint)}};
     nlohmann::ordered_json rows = nlohmann::ordered_json::array();
     for (const Result& r : rs) {
       const double sps = median(r.steps_per_s);
@@ -129,11 +125,11 @@ int runBenchVertices(const BenchVerticesArgs& args) {
       row["steps_per_s"] = sps;
       row["speed_vs_full"] = sps / base;
       row["diverged"] = r.last.diverged;
-      row["root_end_error_m"] = number(r.root_end);
-      row["root_rms_error_m"] = number(r.root_rms);
-      row["rms_attitude_rad"] = number(r.errors.rms_attitude);
-      row["rms_joint_rad"] = number(r.errors.rms_joint);
-      row["max_joint_rad"] = number(r.errors.max_joint);
+      row["root_end_error_m"] = jsonNumber(r.root_end);
+      row["root_rms_error_m"] = jsonNumber(r.root_rms);
+      row["rms_attitude_rad"] = jsonNumber(r.errors.rms_attitude);
+      row["rms_joint_rad"] = jsonNumber(r.errors.rms_joint);
+      row["max_joint_rad"] = jsonNumber(r.errors.max_joint);
       rows.push_back(row);
     }
     out["scenarios"][name] = rows;

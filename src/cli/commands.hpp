@@ -2,6 +2,7 @@
 // One function per subcommand. main.cpp alone parses the command line (CLI11 is slow to compile),
 // then calls these with plain argument structs. Each returns the process exit code; user errors
 // throw simplan::Error, which main turns into one line on stderr and exit code 2.
+#include <nlohmann/json_fwd.hpp>
 #include <string>
 #include <vector>
 
@@ -25,6 +26,8 @@ struct RobotArgs {
 
 // The median of the benchmarks' repeats (NaN for none).
 double median(std::vector<double> x);
+// A benchmark's figure for its JSON output: null where it is not finite (JSON has no NaN).
+nlohmann::ordered_json jsonNumber(double x);
 
 // The three bundled knee-contact problems (problems/*.yaml), the benchmarks' default.
 std::vector<std::string> kneeProblems();

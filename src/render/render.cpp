@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <limits>
+#include <numbers>
 #include <sstream>
 
 #include "render/png.hpp"
@@ -30,7 +31,6 @@ namespace fs = std::filesystem;
 using render::Canvas;
 using render::Rgb;
 
-constexpr double kPi = 3.14159265358979323846;
 
 // The robot, its environment and its motion, posed on demand.
 struct Motion {
@@ -114,7 +114,7 @@ struct Camera {
 };
 
 Camera cameraFor(double azimuth_deg, double elevation_deg) {
-  const double az = azimuth_deg * kPi / 180, el = elevation_deg * kPi / 180;
+  const double az = azimuth_deg * std::numbers::pi / 180, el = elevation_deg * std::numbers::pi / 180;
   Camera c;
   c.e = Vec3(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
   c.right = Vec3::UnitZ().cross(c.e).normalized();

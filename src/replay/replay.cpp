@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <limits>
+#include <numbers>
 
 #include "simplan/error.hpp"
 #include "simplan/mujoco_robot.hpp"
@@ -21,9 +22,6 @@
 namespace simplan {
 
 namespace {
-
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr double kPi = 3.14159265358979323846;
 
 // What one engine shows at the start of one step.
 struct Sample {
@@ -47,7 +45,7 @@ struct Stat {
   Difference result() const { return {max, n > 0 ? std::sqrt(sum2 / n) : 0.0}; }
 };
 
-double wrapAngle(double a) { return std::remainder(a, 2 * kPi); }
+double wrapAngle(double a) { return std::remainder(a, 2 * std::numbers::pi); }
 
 // The targets the servos actually track: a mimic joint follows its leader (model.hpp).
 void servoTargets(const Model& m, const VecX& qd, VecX& out) {
@@ -135,7 +133,7 @@ void engineColumns(const Model& m, const std::string& e, std::vector<std::string
 
 void engineRow(const Sample* s, int nj, std::vector<double>& row) {
   if (!s) {
-    row.insert(row.end(), 6 + nj + 6 + 2, kNaN);
+    row.insert(row.end(), 6 + nj + 6 + 2, std::numeric_limits<double>::quiet_NaN());
     return;
   }
   for (int i = 0; i < 3; ++i) row.push_back(s->root.p[i]);

@@ -20,7 +20,6 @@ namespace simplan::accuracy {
 
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // No joint or root of a humanoid moves at 1000 rad/s or m/s: a state that does has blown up, and
 // stopping there saves simulating the rest of a meaningless run.
 constexpr double kAbsurdSpeed = 1e3;
@@ -289,7 +288,7 @@ Trajectory integrateCvode(const Scenario& sc, const CvodeOptions& options) {
 Errors compare(const Model& m, const Trajectory& ref, const Trajectory& run) {
   Errors e;
   if (run.diverged || run.time.size() != ref.time.size()) {
-    e.rms_joint = e.rms_attitude = e.max_joint = e.max_attitude = kNaN;
+    e.rms_joint = e.rms_attitude = e.max_joint = e.max_attitude = std::numeric_limits<double>::quiet_NaN();
     return e;
   }
   double sj = 0, sa = 0;
