@@ -478,6 +478,34 @@ TEST(Perturbations, CarriedStartAnchorsChangeTheRollout) {
   EXPECT_NE(a->q, b->q);
 }
 
+// Stage 1's answer among its candidates counts the worlds first: one that reaches 11 of 12 worlds and
+// stops on a collision in the last beats one that fails gently in all 12, which `mean` ranks first.
+TEST(Aggregate, TheCandidateFeasibleInTheMostWorldsIsChosen) {
+  RobustnessSettings st;
+  auto worlds = [](std::vector<std::pair<double, bool>> v) {
+    std::vector<RolloutTerms> t(v.size());
+    for (size_t k = 0; k < v.size(); ++k) t[k].objective = v[k].first, t[k].feasible = v[k].second;
+    return t;
+  };
+  std::vector<std::pair<double, bool>> most(11, {300.0, true}), gentle(12, {2e5, false});
+  most.push_back({2e8, false});
+  for (Aggregate a : {Aggregate::Mean, Aggregate::Cvar, Aggregate::Worst}) {
+    st.aggregate = a;
+    const std::vector<std::vector<RolloutTerms>> c{worlds(gentle), worlds(most)};
+    if (a == Aggregate::Mean) {
+      EXPECT_LT(combineWorlds(st, c[0]).f, combineWorlds(st, c[1]).f);  // what the score alone picks
+    }
+    EXPECT_EQ(mostWorldsFeasible(st, c), 1) << toString(a);
+  }
+  // As many worlds feasible: the lower score; the first on a tie.
+  st.aggregate = Aggregate::Mean;
+  std::vector<std::pair<double, bool>> lower = most;
+  lower[0].first = 200;
+  EXPECT_EQ(mostWorldsFeasible(st, {worlds(most), worlds(lower)}), 1);
+  EXPECT_EQ(mostWorldsFeasible(st, {worlds(lower), worlds(most)}), 0);
+  EXPECT_EQ(mostWorldsFeasible(st, {worlds(most), worlds(most)}), 0);
+}
+
 TEST(Aggregate, MeanCvarWorstAndTheirLowerBounds) {
   RobustnessSettings st;
   const std::vector<double> v{1, 5, 2, 10, 3, 4, 8, 7};
@@ -742,22 +770,28 @@ search: {population: 24, budget_rollouts: 240, seed: 3}
     }
   EXPECT_GT(h.back().generation_rollouts, h.back().genes) << "the top level meets more than one world";
   // The best of each level the run climbed from, scored again over all 4 worlds (rolled out here on
-  // an ensemble of its own); the plan is the lowest of those and the search's own best, which is
-  // already a score over all 4 worlds.
+  // an ensemble of its own); the plan is, of those and the search's own best (already a score over
+  // all 4 worlds), the one feasible in the most worlds, the lowest score among them.
   ASSERT_EQ(two.search.level_best.size(), 2u);
   ASSERT_EQ(two.level_scores.size(), 2u);
   EXPECT_EQ(one.level_scores.size(), 2u);
   const RobustObjective worlds(obj, ensembleSeed(p, p.search.seed));
   WorldRollouts again(worlds, 1);
+  auto feasibleIn = [&](const VecX& gene) {
+    int n = 0;
+    for (int k = 0; k < worlds.size(); ++k) n += again.evaluate(gene, k).feasible ? 1 : 0;
+    return n;
+  };
   double lowest = two.search.best;
   VecX chosen = two.search.best_x;
-  int chosen_level = 2;
+  int chosen_level = 2, most = feasibleIn(chosen);
   for (int l = 0; l < 2; ++l) {
     std::vector<RolloutTerms> terms;
     for (int k = 0; k < worlds.size(); ++k) terms.push_back(again.evaluate(two.search.level_best[l], k));
     const double f = combineWorlds(p.robustness, terms).f;
     EXPECT_DOUBLE_EQ(two.level_scores[l].f, f) << "level " << l;
-    if (f < lowest) lowest = f, chosen = two.search.level_best[l], chosen_level = l;
+    const int n = feasibleIn(two.search.level_best[l]);
+    if (n > most || (n == most && f < lowest)) lowest = f, chosen = two.search.level_best[l], chosen_level = l, most = n;
   }
   EXPECT_DOUBLE_EQ(two.robust.f, lowest);
   EXPECT_EQ(two.best_gene, chosen);

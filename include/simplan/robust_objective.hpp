@@ -63,6 +63,13 @@ Evaluation combineWorlds(const RobustnessSettings& settings, int K, const std::v
 // The same from every world's rollout (K = worlds.size()).
 Evaluation combineWorlds(const RobustnessSettings& settings, const std::vector<RolloutTerms>& worlds);
 
+// Of candidate genes, each rolled out in the same K worlds (candidates[i][k]), the index of the one
+// feasible in the most worlds, the lowest robust score among those; the first on a tie. Stage 1's
+// answer among its levels' bests: under `mean` one world stopped by a collision (about 1e8) outweighs
+// eleven that reach the goal, so the lowest score alone would pick a motion that fails gently in
+// every world over one that reaches most of them (docs/robustness.md).
+int mostWorldsFeasible(const RobustnessSettings& settings, const std::vector<std::vector<RolloutTerms>>& candidates);
+
 // The worlds scored at each level of the curriculum (RobustnessSettings::curriculum) of K worlds:
 // 1, 2, 4, ... below K, then K; {K} without a curriculum.
 std::vector<int> curriculumWorlds(const RobustnessSettings& settings, int K);

@@ -101,6 +101,19 @@ Evaluation combineWorlds(const RobustnessSettings& st, const std::vector<Rollout
   return combineWorlds(st, static_cast<int>(worlds.size()), f, feasible);
 }
 
+int mostWorldsFeasible(const RobustnessSettings& st, const std::vector<std::vector<RolloutTerms>>& candidates) {
+  int best = -1;
+  long best_n = -1;
+  double best_f = 0;
+  for (size_t i = 0; i < candidates.size(); ++i) {
+    const auto& terms = candidates[i];
+    const long n = std::count_if(terms.begin(), terms.end(), [](const RolloutTerms& t) { return t.feasible; });
+    const double f = combineWorlds(st, terms).f;
+    if (n > best_n || (n == best_n && f < best_f)) best = static_cast<int>(i), best_n = n, best_f = f;
+  }
+  return best;
+}
+
 std::vector<int> curriculumWorlds(const RobustnessSettings& st, int K) {
   std::vector<int> worlds;
   if (st.curriculum)

@@ -367,17 +367,21 @@ PlanResult plan(const MotionObjective& obj, const PlanOptions& options) {
   // Each climb starts the best over, and a gene refined on fewer worlds can still be the better one
   // on all of them: a population that meets new worlds may drift from a motion with slack under every
   // limit to one that only just survives the worlds it met. So every level's best is scored on the K
-  // worlds as well, and the lowest is stage 1's answer.
-  result.chosen_level = result.search.level;
+  // worlds as well, and stage 1's answer is the one feasible in the most of them, the lowest score
+  // among those (mostWorldsFeasible says why the count comes first). The search itself ranks by the
+  // score, whose relative steps paper-ea's restarts and the stall test read.
+  std::vector<std::vector<RolloutTerms>> candidates{result.world_terms};  // first: it wins a tie
   for (const VecX& g : result.search.level_best) {
-    std::vector<RolloutTerms> terms = inEveryWorld(g);
-    result.level_scores.push_back(combineWorlds(robust.settings(), terms));
-    if (result.level_scores.back().f < result.robust.f) {
-      result.best_gene = g;
-      result.world_terms = std::move(terms);
-      result.robust = result.level_scores.back();
-      result.chosen_level = static_cast<int>(result.level_scores.size()) - 1;
-    }
+    candidates.push_back(inEveryWorld(g));
+    result.level_scores.push_back(combineWorlds(robust.settings(), candidates.back()));
+  }
+  const int chosen = mostWorldsFeasible(robust.settings(), candidates);
+  result.chosen_level = result.search.level;
+  if (chosen > 0) {
+    result.chosen_level = chosen - 1;
+    result.best_gene = result.search.level_best[chosen - 1];
+    result.world_terms = std::move(candidates[chosen]);
+    result.robust = result.level_scores[chosen - 1];
   }
   if (result.chosen_level != result.search.level) {
     result.best = obj.evaluate(result.best_gene, *obj.makeRolloutData());
