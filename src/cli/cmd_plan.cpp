@@ -159,9 +159,9 @@ int runPlan(const PlanArgs& given) {
             << " s on " << (mpi.size() > 1 ? std::to_string(mpi.size()) + " ranks x " : std::string()) << r.threads
             << " threads, stopped by " << r.search.stop_reason << "\n";
   if (r.chosen_level != r.search.level)
-    std::cout << "the plan is the best gene of level " << r.chosen_level << " (" << r.level_scores[r.chosen_level].f
-              << " over all " << r.worlds << " worlds): it scores lower there than level " << r.search.level
-              << "'s best\n";
+    std::cout << "the plan is the best gene of level " << r.chosen_level << " (feasible in " << r.feasibleWorlds()
+              << " of all " << r.worlds << " worlds, score " << r.level_scores[r.chosen_level].f << "): level "
+              << r.search.level << "'s best is feasible in fewer of them, or in as many at a higher score\n";
   if (r.search.first_feasible_rollouts >= 0)
     std::cout << "first feasible motion after " << r.search.first_feasible_rollouts << " rollouts, "
               << r.search.first_feasible_seconds << " s\n";

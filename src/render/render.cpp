@@ -31,7 +31,6 @@ namespace fs = std::filesystem;
 using render::Canvas;
 using render::Rgb;
 
-
 // The robot, its environment and its motion, posed on demand.
 struct Motion {
   Model model;
