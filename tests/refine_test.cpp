@@ -163,9 +163,13 @@ TEST_F(RefineSmall, ReportsIpoptStatusAndBothSimulatorsBeforeAndAfter) {
   EXPECT_LE(s.nlp.iterations, 3);
   EXPECT_GT(s.nlp.evaluations, 2 * obj.dim());
   EXPECT_GT(r.rollouts, s.nlp.evaluations);
-  EXPECT_EQ(s.accepted, s.exact_after.objective < s.exact_before.objective);
-  // The final answer is never worse than the seed in the exact simulator.
-  EXPECT_LE(r.best_terms.objective, s.exact_before.objective);
+  // Stage 1's order with one world: feasible first, then the lower objective.
+  const auto before = [](const RolloutTerms& a, const RolloutTerms& b) {
+    return ranksBefore(a.feasible, a.objective, b.feasible, b.objective);
+  };
+  EXPECT_EQ(s.accepted, before(s.exact_after, s.exact_before));
+  // The final answer never comes after the seed in the exact simulator.
+  EXPECT_FALSE(before(s.exact_before, r.best_terms));
   EXPECT_EQ(s.smooth_before.g.size(), SmoothTerms::kCount);
   // Trust regions: a rejected step halves the radius, an accepted one doubles it up to its maximum,
   // and the gene moves at most the radii of the accepted rounds away from its seed.
@@ -182,8 +186,9 @@ TEST_F(RefineSmall, ReportsIpoptStatusAndBothSimulatorsBeforeAndAfter) {
     if (rr.accepted) reach += rr.radius;
     EXPECT_GT(rr.rollouts, 2 * obj.dim());
     // The candidate is the best exact point of the round, Ipopt's last one or an earlier iterate.
-    EXPECT_LE(rr.exact_after, rr.exact_final);
-    EXPECT_EQ(rr.from_iterate, rr.exact_after < rr.exact_final);
+    EXPECT_FALSE(ranksBefore(rr.feasible_final, rr.exact_final, rr.feasible_after, rr.exact_after));
+    EXPECT_EQ(rr.from_iterate, ranksBefore(rr.feasible_after, rr.exact_after, rr.feasible_final, rr.exact_final));
+    EXPECT_LE(rr.feasible_after, 1);
   }
   EXPECT_LE((s.gene_after - s.gene_before).cwiseAbs().maxCoeff(), reach + 1e-12);
   EXPECT_EQ(s.accepted, s.gene_after != s.gene_before);
@@ -315,8 +320,8 @@ TEST(EnsembleSmooth, ApproachesTheExactEnsembleAsTheSmoothingVanishes) {
   EXPECT_LT(err[1], err[0]);
 }
 
-// Stage 2 over an ensemble decides on stage 1's robust score over every world: what it reports is
-// that score recomputed from scratch, and its answer never scores worse than its seed.
+// Stage 2 over an ensemble decides on stage 1's robust score over every world, the worlds feasible
+// first: what it reports is recomputed from scratch, and its answer never comes after its seed.
 TEST(RefineEnsemble, DecidesOnTheExactRobustScoreAndNeverEndsWorse) {
   const Model m = loadRobot(kHumanoid, {});
   const Problem p = readProblem(problemFile("small_ensemble.yaml", "goal: {posture: kneel, root: {position: [0.21, 0, 0.524]}}",
@@ -335,6 +340,10 @@ TEST(RefineEnsemble, DecidesOnTheExactRobustScoreAndNeverEndsWorse) {
   const SeedRefinement& s = r.seeds[0];
   // Every round's stencils ran in all four worlds.
   for (const RefineRound& rr : s.rounds) EXPECT_GT(rr.rollouts, 4 * 2 * nominal.dim());
+  struct Scored {
+    Evaluation e;
+    int feasible = 0;
+  };
   const auto score = [&](const VecX& gene) {
     std::vector<double> f;
     int feasible = 0;
@@ -344,14 +353,16 @@ TEST(RefineEnsemble, DecidesOnTheExactRobustScoreAndNeverEndsWorse) {
       f.push_back(t.objective);
       feasible += t.feasible ? 1 : 0;
     }
-    return combineWorlds(robust.settings(), robust.size(), f, feasible);
+    return Scored{combineWorlds(robust.settings(), robust.size(), f, feasible), feasible};
   };
-  const Evaluation before = score(seed), after = score(r.best_gene);
-  EXPECT_EQ(s.score_before.f, before.f);
-  EXPECT_EQ(r.best_score.f, after.f);
-  EXPECT_EQ(r.best_score.feasible, after.feasible);
-  EXPECT_LE(after.f, before.f);
-  EXPECT_EQ(s.accepted, s.score_after.f < s.score_before.f);
+  const Scored before = score(seed), after = score(r.best_gene);
+  EXPECT_EQ(s.score_before.f, before.e.f);
+  EXPECT_EQ(s.feasible_before, before.feasible);
+  EXPECT_EQ(r.best_score.f, after.e.f);
+  EXPECT_EQ(r.best_score.feasible, after.e.feasible);
+  EXPECT_EQ(s.feasible_after, after.feasible);
+  EXPECT_FALSE(ranksBefore(before.feasible, before.e.f, after.feasible, after.e.f));
+  EXPECT_EQ(s.accepted, ranksBefore(s.feasible_after, s.score_after.f, s.feasible_before, s.score_before.f));
   EXPECT_EQ(static_cast<int>(r.best_worlds.size()), 4);
   // The robust score is not the nominal one: it is the mean over worlds that differ.
   auto d0 = nominal.makeRolloutData();

@@ -107,6 +107,7 @@ TEST(RobustnessSettings, BadInputNamesFileLineAndKey) {
       {"robustness: {perturb: {start.pitch: {distribution: normal, mean: 0}}}", "robustness.perturb.start.pitch"},
       {"robustness: {carry_start_anchors_probability: 2}", "robustness.carry_start_anchors_probability"},
       {"robustness: {curriculum_hold: 0}", "robustness.curriculum_hold"},
+      {"robustness: {held_out: -1}", "robustness.held_out"},
   };
   for (size_t i = 0; i < cases.size(); ++i) {
     const std::string path = problemWith(dir, cases[i].section + "\n", "bad" + std::to_string(i) + ".yaml");
@@ -504,6 +505,43 @@ TEST(Aggregate, TheCandidateFeasibleInTheMostWorldsIsChosen) {
   EXPECT_EQ(mostWorldsFeasible(st, {worlds(most), worlds(lower)}), 1);
   EXPECT_EQ(mostWorldsFeasible(st, {worlds(lower), worlds(most)}), 0);
   EXPECT_EQ(mostWorldsFeasible(st, {worlds(most), worlds(most)}), 0);
+  // Held-out worlds come first: a gene feasible in fewer planning worlds wins in more held-out ones,
+  // and on as many held-out ones the planning worlds decide again.
+  EXPECT_EQ(mostWorldsFeasible(st, {worlds(most), worlds(gentle)}, {3, 4}), 1);
+  EXPECT_EQ(mostWorldsFeasible(st, {worlds(gentle), worlds(most)}, {4, 4}), 1);
+}
+
+// The held-out worlds are drawn from a seed of their own: neither the planning ensemble's worlds nor
+// a robustness check's fresh ones; 48 unless the problem says otherwise, none without an ensemble.
+TEST(Aggregate, HeldOutWorldsAreNeitherThePlanningNorTheCheckedOnes) {
+  const Model m = loadRobot(kHumanoid, {});
+  const fs::path dir = tempDir("held_out");
+  const Problem p = readProblem(problemWith(dir, kEnsemble, "p.yaml"), m);
+  ASSERT_GT(p.robustness.scenarios, 1);
+  EXPECT_EQ(p.robustness.heldOutWorlds(), 48);
+  const unsigned long long seed = ensembleSeed(p, p.search.seed);
+  const auto planning = drawScenarios(p.robustness, p.sim.anchor, p.robustness.scenarios, seed, true);
+  const auto held = drawScenarios(p.robustness, p.sim.anchor, 48, heldOutSeed(seed), false);
+  const auto fresh = drawScenarios(p.robustness, p.sim.anchor, p.robustness.scenarios, freshSeed(p.search.seed), false);
+  for (const Scenario& h : held) {
+    for (const Scenario& s : planning) EXPECT_NE(h.values, s.values);
+    for (const Scenario& s : fresh) EXPECT_NE(h.values, s.values);
+  }
+  const MotionObjective obj(m, p);
+  HeldOutWorlds worlds(obj, seed, 2);
+  EXPECT_EQ(worlds.size(), 48);
+  // Its count is the worlds' own rollouts of the gene.
+  const RobustObjective again(obj, std::vector<Scenario>(held.begin(), held.end()), false);
+  const VecX gene = obj.straightGene(1.2);
+  long n = 0;
+  for (int k = 0; k < again.size(); ++k) n += again.world(k).evaluate(gene, *again.world(k).makeRolloutData()).feasible;
+  EXPECT_EQ(worlds.feasibleIn(gene), n);
+  const Problem none = readProblem(problemWith(dir, std::string(kEnsemble) + "  held_out: 0\n", "none.yaml"), m);
+  const MotionObjective none_obj(m, none);
+  EXPECT_EQ(HeldOutWorlds(none_obj, seed, 1).size(), 0);
+  const Problem nominal = readProblem(problemWith(dir, "", "nominal.yaml"), m);
+  const MotionObjective nominal_obj(m, nominal);
+  EXPECT_EQ(HeldOutWorlds(nominal_obj, seed, 1).size(), 0);
 }
 
 TEST(Aggregate, MeanCvarWorstAndTheirLowerBounds) {
@@ -770,32 +808,40 @@ search: {population: 24, budget_rollouts: 240, seed: 3}
     }
   EXPECT_GT(h.back().generation_rollouts, h.back().genes) << "the top level meets more than one world";
   // The best of each level the run climbed from, scored again over all 4 worlds (rolled out here on
-  // an ensemble of its own); the plan is, of those and the search's own best (already a score over
-  // all 4 worlds), the one feasible in the most worlds, the lowest score among them.
+  // an ensemble of its own) and in the 48 held-out worlds of held_out's default; the plan is, of
+  // those and the search's own best (already a score over all 4 worlds), the one feasible in the most
+  // held-out worlds, then in the most planning worlds, then the lowest score.
   ASSERT_EQ(two.search.level_best.size(), 2u);
   ASSERT_EQ(two.level_scores.size(), 2u);
   EXPECT_EQ(one.level_scores.size(), 2u);
   const RobustObjective worlds(obj, ensembleSeed(p, p.search.seed));
   WorldRollouts again(worlds, 1);
-  auto feasibleIn = [&](const VecX& gene) {
+  const RobustObjective held_worlds(
+      obj, drawScenarios(p.robustness, p.sim.anchor, 48, heldOutSeed(ensembleSeed(p, p.search.seed)), false), false);
+  WorldRollouts held(held_worlds, 1);
+  auto feasibleIn = [&](WorldRollouts& r, int K, const VecX& gene) {
     int n = 0;
-    for (int k = 0; k < worlds.size(); ++k) n += again.evaluate(gene, k).feasible ? 1 : 0;
+    for (int k = 0; k < K; ++k) n += r.evaluate(gene, k).feasible ? 1 : 0;
     return n;
   };
   double lowest = two.search.best;
   VecX chosen = two.search.best_x;
-  int chosen_level = 2, most = feasibleIn(chosen);
+  int chosen_level = 2, most = feasibleIn(again, 4, chosen), most_held = feasibleIn(held, 48, chosen);
+  EXPECT_EQ(two.held_out, 48);
   for (int l = 0; l < 2; ++l) {
     std::vector<RolloutTerms> terms;
     for (int k = 0; k < worlds.size(); ++k) terms.push_back(again.evaluate(two.search.level_best[l], k));
     const double f = combineWorlds(p.robustness, terms).f;
     EXPECT_DOUBLE_EQ(two.level_scores[l].f, f) << "level " << l;
-    const int n = feasibleIn(two.search.level_best[l]);
-    if (n > most || (n == most && f < lowest)) lowest = f, chosen = two.search.level_best[l], chosen_level = l, most = n;
+    const int n = feasibleIn(again, 4, two.search.level_best[l]), h = feasibleIn(held, 48, two.search.level_best[l]);
+    EXPECT_EQ(two.level_held_out_feasible[l], h) << "level " << l;
+    if (h > most_held || (h == most_held && (n > most || (n == most && f < lowest))))
+      lowest = f, chosen = two.search.level_best[l], chosen_level = l, most = n, most_held = h;
   }
   EXPECT_DOUBLE_EQ(two.robust.f, lowest);
   EXPECT_EQ(two.best_gene, chosen);
   EXPECT_EQ(two.chosen_level, chosen_level);
+  EXPECT_EQ(two.held_out_feasible, most_held);
   const auto j = nlohmann::json::parse(std::ifstream(dir / "two" / "result.json"));
   EXPECT_EQ(j["ensemble"]["curriculum"]["worlds_per_level"], nlohmann::json::array({1, 2, 4}));
   EXPECT_EQ(j["ensemble"]["curriculum"]["level_reached"], 2);

@@ -59,6 +59,22 @@ class WorldRollouts {
   std::vector<std::vector<std::unique_ptr<SimData>>> data_;  // [worker][world]
 };
 
+// The held-out worlds (RobustnessSettings::held_out) of the ensemble of `nominal`'s problem drawn
+// from `ensemble_seed`, with the problem's own goal limits, and a gene's rollouts in them on a pool of
+// its own. None without an ensemble or with held_out: 0.
+class HeldOutWorlds {
+ public:
+  HeldOutWorlds(const MotionObjective& nominal, unsigned long long ensemble_seed, int threads);
+  ~HeldOutWorlds();
+  int size() const { return worlds_ ? worlds_->size() : 0; }
+  // The worlds in which the gene is feasible.
+  long feasibleIn(const VecX& gene);
+
+ private:
+  std::unique_ptr<RobustObjective> worlds_;
+  std::unique_ptr<WorldRollouts> rollouts_;
+};
+
 // The racing options of a search algorithm: the fraction of a batch whose ranking it uses (paper-ea's
 // elite 30%, CMA-ES's parents half of each generation), unless the problem sets robustness.racing_keep.
 RacingOptions racingOptionsOf(const RobustnessSettings& settings, const std::string& algorithm);
@@ -76,10 +92,17 @@ struct PlanResult {
   std::vector<RolloutTerms> world_terms;
   int feasibleWorlds() const;
   // A curriculum: the best gene of each level the search climbed from, scored over all K worlds as
-  // the final best is (level_scores[level]; racing off). Stage 1's answer is the lowest of these and
-  // the final best's score (the final best on a tie); chosen_level is the level it was found at.
+  // the final best is (level_scores[level]; racing off). Stage 1's answer is, of these and the final
+  // best, the one feasible in the most held-out worlds, then in the most of the K, then the lowest
+  // score (mostWorldsFeasible; the final best on a tie); chosen_level is the level it was found at.
   std::vector<Evaluation> level_scores;
   int chosen_level = 0;
+  // Held-out worlds (RobustnessSettings::held_out; 0 without an ensemble), and the worlds among them
+  // in which the answer, each level's best and stage 2's answer are feasible.
+  int held_out = 0;
+  long held_out_feasible = 0;
+  std::vector<long> level_held_out_feasible;
+  long stage2_held_out_feasible = 0;
 };
 
 PlanResult plan(const MotionObjective& objective, const PlanOptions& options);
@@ -101,8 +124,15 @@ SearchOptions searchOptionsOf(const Problem& problem);
 
 // simplan refine: stage 2 on the best `seeds` genes of the stage-1 run in run_dir (its result.json),
 // written to out_dir like a planning run (result.json with a stage-2 section, best_trajectory.csv).
-RefineResult refineRun(const MotionObjective& objective, const std::string& run_dir, const std::string& out_dir,
-                       int seeds, const RefineOptions& options);
+// Beside stage 2's result, the held-out worlds (RobustnessSettings::held_out) in which the first seed
+// and stage 2's answer are feasible: stage 2 fits the K worlds it optimizes over.
+struct RefineRunResult {
+  RefineResult refine;
+  int held_out = 0;
+  long seed_held_out_feasible = 0, answer_held_out_feasible = 0;
+};
+RefineRunResult refineRun(const MotionObjective& objective, const std::string& run_dir, const std::string& out_dir,
+                          int seeds, const RefineOptions& options);
 
 // The genes of a run's result.json elite, best first (at most `count`).
 std::vector<VecX> eliteGenesOf(const std::string& run_dir, int count);

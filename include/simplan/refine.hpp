@@ -5,9 +5,9 @@
 // parallel on the thread pool, in a trust region around the current gene. With an ensemble every
 // function is the mean over stage 1's K worlds (common random numbers: the same worlds for every
 // point), a randomized smoothing of the nominal one. Every point Ipopt steps to is simulated again
-// with the exact contact law and scored as stage 1 scores it (the ensemble's robust score); the best
-// of them replaces the current gene only if it beats it there, and a rejected round halves the trust
-// region.
+// with the exact contact law and scored as stage 1 scores it (the ensemble's robust score); the first
+// of them in stage 1's order (feasible in more worlds, then the lower score: ranksBefore) replaces the
+// current gene only if it comes before it there, and a rejected round halves the trust region.
 #include <memory>
 #include <vector>
 
@@ -77,7 +77,10 @@ struct RefineRound {
   // Exact scores (RefineWorlds::Exact::score.f): of Ipopt's final point, and of the round's candidate.
   double exact_final = 0;
   double exact_after = 0;
-  bool from_iterate = false;                   // the candidate is an earlier iterate, better than the final point
+  long feasible_final = 0, feasible_after = 0; // the worlds in which each is feasible
+  // The candidate is an earlier iterate, before the final point in stage 1's order (ranksBefore:
+  // feasible in more worlds, then the lower score); it is accepted when it comes before the current gene.
+  bool from_iterate = false;
   bool accepted = false;
 };
 
@@ -86,19 +89,20 @@ struct SeedRefinement {
   Evaluation score_before, score_after;    // the exact score stage 2 decides on (RefineWorlds::Exact)
   RolloutTerms exact_before, exact_after;  // world 0's exact rollout
   std::vector<RolloutTerms> worlds_after;  // every world's exact rollout of gene_after
+  long feasible_before = 0, feasible_after = 0;  // the worlds in which each gene is feasible
   SmoothTerms smooth_before, smooth_after; // the mean over the worlds
   NlpSummary nlp;                          // the last Ipopt solve
   std::vector<RefineRound> rounds;
   int iterations = 0;                      // over all rounds
   long rollouts = 0;
   double seconds = 0;
-  bool accepted = false;                   // score_after beats score_before
+  bool accepted = false;                   // gene_after comes before gene_before (ranksBefore)
 };
 
 struct RefineResult {
   std::vector<SeedRefinement> seeds;
   int worlds = 1;         // the worlds every function and score was taken over
-  int best = -1;          // index of the seed whose final gene (after, if accepted) scores best
+  int best = -1;          // index of the seed whose final gene (after, if accepted) comes first (ranksBefore)
   VecX best_gene;
   Evaluation best_score;
   RolloutTerms best_terms;               // world 0's

@@ -68,7 +68,18 @@ Evaluation combineWorlds(const RobustnessSettings& settings, const std::vector<R
 // answer among its levels' bests: under `mean` one world stopped by a collision (about 1e8) outweighs
 // eleven that reach the goal, so the lowest score alone would pick a motion that fails gently in
 // every world over one that reaches most of them (docs/robustness.md).
-int mostWorldsFeasible(const RobustnessSettings& settings, const std::vector<std::vector<RolloutTerms>>& candidates);
+// With held_out_feasible (one count per candidate: the worlds it is feasible in among held-out ones
+// that no search saw), that count comes first: a search fits the worlds it meets, and a gene that
+// gained a planning world by losing slack everywhere else loses it there.
+int mostWorldsFeasible(const RobustnessSettings& settings, const std::vector<std::vector<RolloutTerms>>& candidates,
+                       const std::vector<long>& held_out_feasible = {});
+// That order on two answers rolled out in the same worlds, as (worlds feasible, score) pairs: whether
+// the first is feasible in more of them, or in as many at a lower score. Stage 2 decides by it too.
+inline bool ranksBefore(long feasible_a, double f_a, long feasible_b, double f_b) {
+  return feasible_a > feasible_b || (feasible_a == feasible_b && f_a < f_b);
+}
+// How many of a gene's rollouts, one per world, are feasible.
+long feasibleWorlds(const std::vector<RolloutTerms>& worlds);
 
 // The worlds scored at each level of the curriculum (RobustnessSettings::curriculum) of K worlds:
 // 1, 2, 4, ... below K, then K; {K} without a curriculum.
@@ -76,6 +87,10 @@ std::vector<int> curriculumWorlds(const RobustnessSettings& settings, int K);
 
 // The seed of the problem's ensemble for a search seed (robustness.seed when set).
 unsigned long long ensembleSeed(const Problem& problem, unsigned long long search_seed);
+// The seed of the held-out worlds (RobustnessSettings::held_out) of an ensemble drawn from
+// `ensemble_seed`: never the ensemble's, nor a robustness check's (freshSeed).
+unsigned long long heldOutSeed(unsigned long long ensemble_seed);
+
 
 // One rollout of the batch: gene `gene` in world `world`.
 struct WorldTask {

@@ -74,6 +74,11 @@ struct RobustnessSettings {
   // themselves: the objective has no gradient inside the soft limits, and a plan feasible on K worlds
   // otherwise ends at their edge.
   double goal_margin = 1.0;
+  // Worlds no search sees, drawn from a seed of their own: planning chooses its answer among its
+  // candidates (the levels' bests, stage 2's) by the worlds feasible there first, since a search
+  // fits the K worlds it meets. Enough of them to tell a plan that holds in 70% of the worlds from
+  // one that holds in 50% (12 did not: docs/robustness.md); 0: none.
+  int held_out = 48;
   // 0: drawn from the search seed, so that every seed plans against its own ensemble.
   unsigned long long seed = 0;
   ParameterSet params;             // link and joint groups, and the model parameters that vary
@@ -84,6 +89,7 @@ struct RobustnessSettings {
   double sigmas = 2;
   int line = 0;                      // of the section, for messages
   bool enabled() const { return scenarios > 1; }
+  int heldOutWorlds() const { return enabled() ? held_out : 0; }
   // Whether a drawn world can differ from the nominal one at all (what a robustness check needs).
   bool perturbsAnything() const {
     return !perturbations.empty() || drag_anchor_probability > 0 || carry_start_anchors_probability > 0;

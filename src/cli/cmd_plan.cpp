@@ -150,6 +150,9 @@ int runPlan(const PlanArgs& given) {
   if (r.worlds > 1) {
     std::cout << "robust objective " << r.robust.f << " (" << (r.robust.feasible ? "feasible" : "infeasible") << ", "
               << r.feasibleWorlds() << " of " << r.worlds << " worlds feasible, " << toString(problem.robustness.aggregate)
+              << (r.held_out > 0 ? ", " + std::to_string(r.held_out_feasible) + " of " + std::to_string(r.held_out) +
+                                       " held-out worlds"
+                                 : std::string())
               << "), " << static_cast<double>(r.search.rollouts) / std::max(1L, r.search.evaluations)
               << " rollouts per gene\n";
   }
@@ -159,9 +162,12 @@ int runPlan(const PlanArgs& given) {
             << " s on " << (mpi.size() > 1 ? std::to_string(mpi.size()) + " ranks x " : std::string()) << r.threads
             << " threads, stopped by " << r.search.stop_reason << "\n";
   if (r.chosen_level != r.search.level)
-    std::cout << "the plan is the best gene of level " << r.chosen_level << " (feasible in " << r.feasibleWorlds()
-              << " of all " << r.worlds << " worlds, score " << r.level_scores[r.chosen_level].f << "): level "
-              << r.search.level << "'s best is feasible in fewer of them, or in as many at a higher score\n";
+    std::cout << "the plan is the best gene of level " << r.chosen_level << " (feasible in "
+              << r.level_held_out_feasible[r.chosen_level] << " of " << r.held_out << " held-out worlds and "
+              << r.feasibleWorlds() << " of all " << r.worlds << " planning worlds, score "
+              << r.level_scores[r.chosen_level].f << "): level " << r.search.level
+              << "'s best is feasible in fewer held-out worlds, or in as many and fewer planning worlds, or in as "
+                 "many at a higher score\n";
   if (r.search.first_feasible_rollouts >= 0)
     std::cout << "first feasible motion after " << r.search.first_feasible_rollouts << " rollouts, "
               << r.search.first_feasible_seconds << " s\n";
@@ -172,7 +178,12 @@ int runPlan(const PlanArgs& given) {
                                : std::string("): stage-1 best "))
               << r.stage2->seeds.front().score_before.f << " -> " << r.robust.f << " ("
               << (r.robust.feasible ? "feasible" : "infeasible") << "), " << r.stage2->rollouts << " rollouts in "
-              << r.stage2->wall_seconds << " s\n";
+              << r.stage2->wall_seconds << " s"
+              << (r.held_out > 0 ? "; its answer is feasible in " + std::to_string(r.stage2_held_out_feasible) + " of " +
+                                       std::to_string(r.held_out) + " held-out worlds, the plan in " +
+                                       std::to_string(r.held_out_feasible)
+                                 : std::string())
+              << "\n";
   std::cout << "wrote " << args.out << "/result.json, history.csv, best_trajectory.csv\n";
   writeRunExtras(args.out, !args.no_pictures, args.quiet);
   if (!args.no_robustness && problem.robustness.perturbsAnything()) {

@@ -20,14 +20,19 @@ int runRefine(const RefineArgs& args) {
   o.progress = !args.quiet;
   o.max_seconds = args.budget_seconds;
   const int seeds = args.seeds >= 0 ? args.seeds : problem.refine.seeds;
-  const RefineResult r = refineRun(objective, args.run_dir, args.out, seeds, o);
+  const RefineRunResult run = refineRun(objective, args.run_dir, args.out, seeds, o);
+  const RefineResult& r = run.refine;
   const auto& first = r.seeds.front();
   const char* what = r.worlds > 1 ? "robust objective" : "objective";
   std::cout << "stage 1 best " << what;
   if (r.worlds > 1) std::cout << " over " << r.worlds << " worlds";
   std::cout << " " << first.score_before.f << " (" << (first.score_before.feasible ? "feasible" : "infeasible")
             << "), after Ipopt " << r.best_score.f << " (" << (r.best_score.feasible ? "feasible" : "infeasible") << "), "
-            << r.rollouts << " rollouts in " << r.wall_seconds << " s\nwrote " << args.out
+            << r.rollouts << " rollouts in " << r.wall_seconds << " s\n";
+  if (run.held_out > 0)
+    std::cout << "held-out worlds: stage 1's best is feasible in " << run.seed_held_out_feasible << " of "
+              << run.held_out << ", stage 2's answer in " << run.answer_held_out_feasible << "\n";
+  std::cout << "wrote " << args.out
             << "/result.json, best_trajectory.csv\n";
   return 0;
 }

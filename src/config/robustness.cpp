@@ -156,11 +156,15 @@ void readRobustness(const YamlReader& r, const YAML::Node& n, const Model& m, Ro
   r.checkKeys(n, s, {"scenarios", "aggregate", "cvar_fraction", "feasible_fraction", "racing", "racing_keep", "seed",
                      "link_groups", "joint_groups", "perturb", "drag_anchor_probability",
                      "carry_start_anchors_probability", "from_identification", "sigmas", "goal_margin",
-                     "curriculum", "curriculum_ramp", "curriculum_hold"});
+                     "curriculum", "curriculum_ramp", "curriculum_hold", "held_out"});
   out.line = YamlReader::line(n);
   if (n["scenarios"]) {
     out.scenarios = r.toInt(n["scenarios"], s + ".scenarios");
     if (out.scenarios < 1 || out.scenarios > 1024) r.fail(n["scenarios"], s + ".scenarios", "must be 1 to 1024");
+  }
+  if (n["held_out"]) {
+    out.held_out = r.toInt(n["held_out"], s + ".held_out");
+    if (out.held_out < 0 || out.held_out > 1024) r.fail(n["held_out"], s + ".held_out", "must be 0 to 1024");
   }
   if (n["aggregate"]) {
     const std::string a = r.toString(n["aggregate"], s + ".aggregate");

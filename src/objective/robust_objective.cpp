@@ -101,15 +101,21 @@ Evaluation combineWorlds(const RobustnessSettings& st, const std::vector<Rollout
   return combineWorlds(st, static_cast<int>(worlds.size()), f, feasible);
 }
 
-int mostWorldsFeasible(const RobustnessSettings& st, const std::vector<std::vector<RolloutTerms>>& candidates) {
+long feasibleWorlds(const std::vector<RolloutTerms>& worlds) {
+  return std::count_if(worlds.begin(), worlds.end(), [](const RolloutTerms& t) { return t.feasible; });
+}
+
+int mostWorldsFeasible(const RobustnessSettings& st, const std::vector<std::vector<RolloutTerms>>& candidates,
+                       const std::vector<long>& held_out_feasible) {
   int best = -1;
-  long best_n = -1;
+  long best_n = -1, best_h = -1;
   double best_f = 0;
   for (size_t i = 0; i < candidates.size(); ++i) {
-    const auto& terms = candidates[i];
-    const long n = std::count_if(terms.begin(), terms.end(), [](const RolloutTerms& t) { return t.feasible; });
-    const double f = combineWorlds(st, terms).f;
-    if (n > best_n || (n == best_n && f < best_f)) best = static_cast<int>(i), best_n = n, best_f = f;
+    const long n = feasibleWorlds(candidates[i]);
+    const long h = i < held_out_feasible.size() ? held_out_feasible[i] : 0;
+    const double f = combineWorlds(st, candidates[i]).f;
+    if (best < 0 || h > best_h || (h == best_h && ranksBefore(n, f, best_n, best_f)))
+      best = static_cast<int>(i), best_n = n, best_h = h, best_f = f;
   }
   return best;
 }
@@ -125,6 +131,12 @@ std::vector<int> curriculumWorlds(const RobustnessSettings& st, int K) {
 unsigned long long ensembleSeed(const Problem& p, unsigned long long search_seed) {
   return p.robustness.seed != 0 ? p.robustness.seed : search_seed;
 }
+
+unsigned long long heldOutSeed(unsigned long long ensemble_seed) {
+  // Any fixed odd multiplier other than freshSeed's, so the three sets of worlds never coincide.
+  return ensemble_seed * 0xD1B54A32D192ED03ull + 0x8BB84B93962EACC9ull;
+}
+
 
 void evaluateBatch(const RobustObjective& obj, const std::vector<VecX>& genes, const TaskFunction& run,
                    const RacingOptions& options, std::vector<Evaluation>& out, int worlds, int level) {

@@ -107,10 +107,13 @@ json stage2Json(const RefineResult& r) {
       rounds.push_back({{"radius", rr.radius}, {"ipopt_status", rr.status}, {"iterations", rr.iterations},
                         {"rollouts", rr.rollouts}, {"smoothed_before", rr.smooth_before},
                         {"smoothed_after", std::isfinite(rr.smooth_after) ? json(rr.smooth_after) : json()}, {"exact_final", rr.exact_final},
-                        {"exact_after", rr.exact_after}, {"from_iterate", rr.from_iterate}, {"accepted", rr.accepted}});
+                        {"exact_after", rr.exact_after}, {"feasible_final", rr.feasible_final},
+                        {"feasible_after", rr.feasible_after}, {"from_iterate", rr.from_iterate}, {"accepted", rr.accepted}});
     seeds.push_back({{"ipopt_status", s.nlp.status},
-                     {"score_before", {{"objective", s.score_before.f}, {"feasible", s.score_before.feasible}}},
-                     {"score_after", {{"objective", s.score_after.f}, {"feasible", s.score_after.feasible}}},
+                     {"score_before", {{"objective", s.score_before.f}, {"feasible", s.score_before.feasible},
+                                       {"feasible_worlds", s.feasible_before}}},
+                     {"score_after", {{"objective", s.score_after.f}, {"feasible", s.score_after.feasible},
+                                      {"feasible_worlds", s.feasible_after}}},
                      {"iterations", s.iterations},
                      {"rollouts", s.rollouts},
                      {"seconds", s.seconds},
@@ -182,6 +185,7 @@ json ensembleJson(const RobustObjective& robust, const RacingOptions& racing, co
           {"objective", r.robust.f},
           {"feasible", r.robust.feasible},
           {"feasible_worlds", r.feasibleWorlds()},
+          {"held_out", {{"worlds", r.held_out}, {"feasible_worlds", r.held_out_feasible}}},
           {"per_world", worlds}};
 }
 
@@ -225,6 +229,25 @@ int PlanResult::feasibleWorlds() const {
   return n;
 }
 
+HeldOutWorlds::HeldOutWorlds(const MotionObjective& nominal, unsigned long long ensemble_seed, int threads) {
+  const RobustnessSettings& st = nominal.problem().robustness;
+  const int n = st.heldOutWorlds();
+  if (n <= 0) return;
+  worlds_ = std::make_unique<RobustObjective>(
+      nominal, drawScenarios(st, nominal.problem().sim.anchor, n, heldOutSeed(ensemble_seed), false), false);
+  rollouts_ = std::make_unique<WorldRollouts>(*worlds_, threads);
+}
+
+HeldOutWorlds::~HeldOutWorlds() = default;
+
+long HeldOutWorlds::feasibleIn(const VecX& gene) {
+  std::vector<VecX> tasks;
+  for (int k = 0; k < size(); ++k) tasks.push_back(WorldRollouts::encode(gene, k));
+  std::vector<Evaluation> out;
+  if (rollouts_) (*rollouts_)(tasks, out);
+  return std::count_if(out.begin(), out.end(), [](const Evaluation& e) { return e.feasible; });
+}
+
 RacingOptions racingOptionsOf(const RobustnessSettings& st, const std::string& algorithm) {
   RacingOptions r;
   r.racing = st.racing;
@@ -254,7 +277,8 @@ MemoryEstimate estimateMemory(const MotionObjective& obj, const PlanOptions& opt
     const std::vector<int> levels = curriculumWorlds(rs, rs.scenarios);
     for (size_t l = 1; l + 1 < levels.size(); ++l) ramped += levels[l] - 1;
   }
-  e.worlds_bytes = double(e.threads) * (e.worlds + ramped) * (kSimDataBytesPerVertex * m.nvertex() + kSimDataBytesPerBody * m.nbody());
+  e.worlds_bytes = double(e.threads) * (e.worlds + ramped + rs.heldOutWorlds()) *
+                   (kSimDataBytesPerVertex * m.nvertex() + kSimDataBytesPerBody * m.nbody());
   return e;
 }
 
@@ -367,21 +391,30 @@ PlanResult plan(const MotionObjective& obj, const PlanOptions& options) {
   // Each climb starts the best over, and a gene refined on fewer worlds can still be the better one
   // on all of them: a population that meets new worlds may drift from a motion with slack under every
   // limit to one that only just survives the worlds it met. So every level's best is scored on the K
-  // worlds as well, and stage 1's answer is the one feasible in the most of them, the lowest score
-  // among those (mostWorldsFeasible says why the count comes first). The search itself ranks by the
-  // score, whose relative steps paper-ea's restarts and the stall test read.
+  // worlds as well, and in held-out worlds that no search saw. Stage 1's answer is the one feasible in
+  // the most held-out worlds, then in the most of the K, then the lowest score (mostWorldsFeasible
+  // says why: a search fits the worlds it meets, and the score alone mis-ranks). The search itself
+  // ranks by the score, whose relative steps paper-ea's restarts and the stall test read.
+  HeldOutWorlds held(obj, ensembleSeed(obj.problem(), so.seed), options.threads);
+  const auto heldOutFeasible = [&](const VecX& gene) { return held.feasibleIn(gene); };
+  result.held_out = held.size();
   std::vector<std::vector<RolloutTerms>> candidates{result.world_terms};  // first: it wins a tie
+  std::vector<long> held_feasible{heldOutFeasible(result.best_gene)};
+  result.held_out_feasible = held_feasible[0];
   for (const VecX& g : result.search.level_best) {
     candidates.push_back(inEveryWorld(g));
     result.level_scores.push_back(combineWorlds(robust.settings(), candidates.back()));
+    held_feasible.push_back(heldOutFeasible(g));
+    result.level_held_out_feasible.push_back(held_feasible.back());
   }
-  const int chosen = mostWorldsFeasible(robust.settings(), candidates);
+  const int chosen = mostWorldsFeasible(robust.settings(), candidates, held_feasible);
   result.chosen_level = result.search.level;
   if (chosen > 0) {
     result.chosen_level = chosen - 1;
     result.best_gene = result.search.level_best[chosen - 1];
     result.world_terms = std::move(candidates[chosen]);
     result.robust = result.level_scores[chosen - 1];
+    result.held_out_feasible = held_feasible[chosen];
   }
   if (result.chosen_level != result.search.level) {
     result.best = obj.evaluate(result.best_gene, *obj.makeRolloutData());
@@ -406,10 +439,14 @@ PlanResult plan(const MotionObjective& obj, const PlanOptions& options) {
     ro.threads = options.threads;
     ro.progress = options.progress;
     // With an ensemble, stage 2 works on stage 1's robust objective over all K worlds, whatever level
-    // the curriculum reached, and is judged on it.
+    // the curriculum reached, and its answer is judged as stage 1's was: held-out worlds first.
     if (robust.size() > 1) {
       result.stage2 = refine(robust, seeds, ro);
-      if (result.stage2->best_score.f < result.robust.f) {
+      const long held2 = heldOutFeasible(result.stage2->best_gene);
+      result.stage2_held_out_feasible = held2;
+      if (mostWorldsFeasible(robust.settings(), {result.world_terms, result.stage2->best_worlds},
+                             {result.held_out_feasible, held2}) == 1) {
+        result.held_out_feasible = held2;
         result.best_gene = result.stage2->best_gene;
         result.best = obj.evaluate(result.best_gene, *obj.makeRolloutData());
         result.robust = result.stage2->best_score;
@@ -417,7 +454,8 @@ PlanResult plan(const MotionObjective& obj, const PlanOptions& options) {
       }
     } else {
       result.stage2 = refine(obj, seeds, ro);
-      if (result.stage2->best_terms.objective < result.best.objective) {
+      if (ranksBefore(result.stage2->best_terms.feasible, result.stage2->best_terms.objective, result.best.feasible,
+                      result.best.objective)) {
         result.best_gene = result.stage2->best_gene;
         result.best = result.stage2->best_terms;
       }
@@ -453,11 +491,16 @@ PlanResult plan(const MotionObjective& obj, const PlanOptions& options) {
     const bool ramped = robust.settings().curriculum_ramp && level_worlds.size() > 2;
     j["ensemble"]["curriculum"] = {{"worlds_per_level", level_worlds}, {"ramp", ramped}, {"level_reached", s.level}};
     json level_scores = json::array();
-    for (const Evaluation& e : result.level_scores) level_scores.push_back({{"objective", e.f}, {"feasible", e.feasible}});
+    for (size_t i = 0; i < result.level_scores.size(); ++i)
+      level_scores.push_back({{"objective", result.level_scores[i].f}, {"feasible", result.level_scores[i].feasible},
+                              {"held_out_feasible", result.level_held_out_feasible[i]}});
     j["ensemble"]["curriculum"]["level_best"] = level_scores;
     j["ensemble"]["curriculum"]["chosen_level"] = result.chosen_level;
     j["stage1"] = {{"objective", result.stage1_best.objective}, {"feasible", result.stage1_best.feasible}};
-    if (result.stage2) j["stage2"] = stage2Json(*result.stage2);
+    if (result.stage2) {
+      j["stage2"] = stage2Json(*result.stage2);
+      if (robust.size() > 1) j["stage2"]["held_out_feasible"] = result.stage2_held_out_feasible;
+    }
     writeRunFolder(obj, options.out_dir, result.best_gene, j, &result.search.history);
   }
   return result;
@@ -503,8 +546,8 @@ std::vector<VecX> eliteGenesOf(const std::string& run_dir, int count) {
   return eliteGenes(readResult(run_dir), resultPath(run_dir), count);
 }
 
-RefineResult refineRun(const MotionObjective& obj, const std::string& run_dir, const std::string& out_dir, int seeds,
-                       const RefineOptions& options) {
+RefineRunResult refineRun(const MotionObjective& obj, const std::string& run_dir, const std::string& out_dir, int seeds,
+                          const RefineOptions& options) {
   const std::string path = resultPath(run_dir);
   const json run = readResult(run_dir);
   const std::vector<VecX> genes = eliteGenes(run, path, seeds);
@@ -522,7 +565,16 @@ RefineResult refineRun(const MotionObjective& obj, const std::string& run_dir, c
     throw Error(path, 0, "seed", std::string("not a planning result: ") + e.what());
   }
   const RobustObjective robust(obj, ensembleSeed(obj.problem(), search_seed));
-  const RefineResult r = robust.size() > 1 ? refine(robust, genes, options) : refine(obj, genes, options);
+  RefineRunResult out;
+  out.refine = robust.size() > 1 ? refine(robust, genes, options) : refine(obj, genes, options);
+  const RefineResult& r = out.refine;
+  // Reported, not decided on: this command's answer is stage 2's; plan --refine chooses by them.
+  HeldOutWorlds held(obj, ensembleSeed(obj.problem(), search_seed), options.threads);
+  out.held_out = held.size();
+  if (robust.size() > 1 && held.size() > 0) {
+    out.seed_held_out_feasible = held.feasibleIn(genes.front());
+    out.answer_held_out_feasible = held.feasibleIn(r.best_gene);
+  }
   if (!out_dir.empty()) {
     // The nominal world with the problem's own limits (the ensemble's world 0 may have a goal margin).
     const RolloutTerms nominal = robust.size() > 1 ? obj.evaluate(r.best_gene, *obj.makeRolloutData()) : r.best_terms;
@@ -531,9 +583,12 @@ RefineResult refineRun(const MotionObjective& obj, const std::string& run_dir, c
     j["seed"] = search_seed;  // the ensemble's, and what the robustness check's fresh worlds avoid
     j["stage1"] = {{"objective", r.seeds.front().score_before.f}, {"feasible", r.seeds.front().score_before.feasible}};
     j["stage2"] = stage2Json(r);
+    if (out.held_out > 0)
+      j["stage2"]["held_out"] = {{"worlds", out.held_out}, {"seed_feasible", out.seed_held_out_feasible},
+                                 {"answer_feasible", out.answer_held_out_feasible}};
     writeRunFolder(obj, out_dir, r.best_gene, j, nullptr);
   }
-  return r;
+  return out;
 }
 
 }  // namespace simplan

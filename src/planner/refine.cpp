@@ -108,6 +108,16 @@ RefineResult refine(const RobustObjective& obj, const std::vector<VecX>& seeds, 
   return refine(worlds, seeds, o);
 }
 
+namespace {
+
+// Stage 1's order on answers (ranksBefore): feasible in more of the worlds, then the lower score. By
+// the score alone, one world stopped by a collision outweighs several that reach the goal.
+bool ranksBefore(const RefineWorlds::Exact& a, const RefineWorlds::Exact& b) {
+  return simplan::ranksBefore(feasibleWorlds(a.worlds), a.score.f, feasibleWorlds(b.worlds), b.score.f);
+}
+
+}  // namespace
+
 RefineResult refine(RefineWorlds& worlds, const std::vector<VecX>& seeds, const RefineOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
   const int K = worlds.size();
@@ -136,6 +146,7 @@ RefineResult refine(RefineWorlds& worlds, const std::vector<VecX>& seeds, const 
       sr.score_before = sr.score_after = e[0].score;
       sr.exact_before = sr.exact_after = e[0].worlds[0];
       sr.worlds_after = e[0].worlds;
+      sr.feasible_before = sr.feasible_after = feasibleWorlds(e[0].worlds);
     }
     result.rollouts += 2 * K;
     double radius = o.trust_region;
@@ -177,7 +188,7 @@ RefineResult refine(RefineWorlds& worlds, const std::vector<VecX>& seeds, const 
           out[i].tail(SmoothTerms::kCount) = s[i].g - g_allow;
         }
         round_rollouts += static_cast<long>(n + probe.size()) * K;
-        if (n == 1 && probe[0].score.f < probe_best_terms.score.f) {
+        if (n == 1 && ranksBefore(probe[0], probe_best_terms)) {
           probe_best = genes[0];
           probe_best_terms = probe[0];
         }
@@ -195,21 +206,24 @@ RefineResult refine(RefineWorlds& worlds, const std::vector<VecX>& seeds, const 
       RefineWorlds::Exact t = worlds.exact(sr.nlp.x);
       round_rollouts += K;
       rr.exact_final = t.score.f;
+      rr.feasible_final = feasibleWorlds(t.worlds);
       VecX candidate = sr.nlp.x;
-      if (probe_best_terms.score.f < t.score.f) {
+      if (ranksBefore(probe_best_terms, t)) {
         candidate = probe_best;
         t = probe_best_terms;
         rr.from_iterate = true;
       }
       rr.exact_after = t.score.f;
+      rr.feasible_after = feasibleWorlds(t.worlds);
       rr.rollouts = round_rollouts;
-      rr.accepted = t.score.f < sr.score_after.f;
+      rr.accepted = simplan::ranksBefore(rr.feasible_after, t.score.f, sr.feasible_after, sr.score_after.f);
       if (rr.accepted) {
         radius = std::max(radius, std::min(2 * radius, o.trust_region_max));
         sr.gene_after = candidate;
         sr.score_after = t.score;
         sr.exact_after = t.worlds[0];
         sr.worlds_after = t.worlds;
+        sr.feasible_after = rr.feasible_after;
         sr.smooth_after = worlds.smooth(sr.gene_after);
         rr.smooth_after = sr.smooth_after.objective;
         rr.rollouts += K;
@@ -222,16 +236,18 @@ RefineResult refine(RefineWorlds& worlds, const std::vector<VecX>& seeds, const 
       result.rollouts += rr.rollouts;
       if (o.progress)
         std::fprintf(stderr, "refine seed %zu/%zu round %d (radius %.3g): %s after %d iterations, %ld rollouts; "
-                     "exact %s %.4g -> %.4g (%s)\n",
+                     "exact %s %.4g -> %.4g, feasible in %ld -> %ld of %d (%s)\n",
                      k + 1, seeds.size(), round + 1, rr.radius, rr.status.c_str(), rr.iterations, rr.rollouts,
                      K > 1 ? ("robust objective over " + std::to_string(K) + " worlds").c_str() : "objective",
-                     sr.score_before.f, t.score.f, rr.accepted ? "accepted" : "rejected");
+                     sr.score_before.f, t.score.f, sr.feasible_before, rr.feasible_after, K,
+                     rr.accepted ? "accepted" : "rejected");
       sr.rounds.push_back(rr);
     }
-    sr.accepted = sr.score_after.f < sr.score_before.f;
+    sr.accepted = simplan::ranksBefore(sr.feasible_after, sr.score_after.f, sr.feasible_before, sr.score_before.f);
     sr.seconds = since(seed_t0);
     // gene_after, score_after and worlds_after are the seed's when nothing was accepted.
-    if (result.best < 0 || sr.score_after.f < result.best_score.f) {
+    if (result.best < 0 ||
+        simplan::ranksBefore(sr.feasible_after, sr.score_after.f, feasibleWorlds(result.best_worlds), result.best_score.f)) {
       result.best = static_cast<int>(k);
       result.best_score = sr.score_after;
       result.best_terms = sr.exact_after;
