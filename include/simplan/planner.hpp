@@ -125,11 +125,14 @@ SearchOptions searchOptionsOf(const Problem& problem);
 // simplan refine: stage 2 on the best `seeds` genes of the stage-1 run in run_dir (its result.json),
 // written to out_dir like a planning run (result.json with a stage-2 section, best_trajectory.csv).
 // Beside stage 2's result, the held-out worlds (RobustnessSettings::held_out) in which the first seed
-// and stage 2's answer are feasible: stage 2 fits the K worlds it optimizes over.
+// and stage 2's answer are feasible, and the gene written: stage 2's answer, or the first seed when
+// that is feasible in more held-out worlds (stage 2 fits the K worlds it optimizes over).
 struct RefineRunResult {
   RefineResult refine;
   int held_out = 0;
   long seed_held_out_feasible = 0, answer_held_out_feasible = 0;
+  bool kept_seed = false;
+  VecX gene;
 };
 RefineRunResult refineRun(const MotionObjective& objective, const std::string& run_dir, const std::string& out_dir,
                           int seeds, const RefineOptions& options);

@@ -31,7 +31,8 @@ int runRefine(const RefineArgs& args) {
             << r.rollouts << " rollouts in " << r.wall_seconds << " s\n";
   if (run.held_out > 0)
     std::cout << "held-out worlds: stage 1's best is feasible in " << run.seed_held_out_feasible << " of "
-              << run.held_out << ", stage 2's answer in " << run.answer_held_out_feasible << "\n";
+              << run.held_out << ", stage 2's answer in " << run.answer_held_out_feasible
+              << (run.kept_seed ? ": wrote stage 1's best" : ": wrote stage 2's answer") << "\n";
   std::cout << "wrote " << args.out
             << "/result.json, best_trajectory.csv\n";
   return 0;

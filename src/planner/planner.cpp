@@ -568,25 +568,29 @@ RefineRunResult refineRun(const MotionObjective& obj, const std::string& run_dir
   RefineRunResult out;
   out.refine = robust.size() > 1 ? refine(robust, genes, options) : refine(obj, genes, options);
   const RefineResult& r = out.refine;
-  // Reported, not decided on: this command's answer is stage 2's; plan --refine chooses by them.
+  // As plan --refine decides: stage 2's answer only if it is feasible in as many held-out worlds as
+  // the first seed (on a tie it already comes first over the K worlds: no seed ends after its start).
+  out.gene = r.best_gene;
   HeldOutWorlds held(obj, ensembleSeed(obj.problem(), search_seed), options.threads);
   out.held_out = held.size();
   if (robust.size() > 1 && held.size() > 0) {
     out.seed_held_out_feasible = held.feasibleIn(genes.front());
     out.answer_held_out_feasible = held.feasibleIn(r.best_gene);
+    out.kept_seed = out.seed_held_out_feasible > out.answer_held_out_feasible;
+    if (out.kept_seed) out.gene = genes.front();
   }
   if (!out_dir.empty()) {
     // The nominal world with the problem's own limits (the ensemble's world 0 may have a goal margin).
-    const RolloutTerms nominal = robust.size() > 1 ? obj.evaluate(r.best_gene, *obj.makeRolloutData()) : r.best_terms;
-    json j = runJson(obj, r.best_gene, nominal);
+    const RolloutTerms nominal = robust.size() > 1 ? obj.evaluate(out.gene, *obj.makeRolloutData()) : r.best_terms;
+    json j = runJson(obj, out.gene, nominal);
     j["source_run"] = run_dir;
     j["seed"] = search_seed;  // the ensemble's, and what the robustness check's fresh worlds avoid
     j["stage1"] = {{"objective", r.seeds.front().score_before.f}, {"feasible", r.seeds.front().score_before.feasible}};
     j["stage2"] = stage2Json(r);
     if (out.held_out > 0)
       j["stage2"]["held_out"] = {{"worlds", out.held_out}, {"seed_feasible", out.seed_held_out_feasible},
-                                 {"answer_feasible", out.answer_held_out_feasible}};
-    writeRunFolder(obj, out_dir, r.best_gene, j, nullptr);
+                                 {"answer_feasible", out.answer_held_out_feasible}, {"kept_seed", out.kept_seed}};
+    writeRunFolder(obj, out_dir, out.gene, j, nullptr);
   }
   return out;
 }
