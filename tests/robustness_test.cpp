@@ -842,6 +842,7 @@ search: {population: 24, budget_rollouts: 240, seed: 3}
   EXPECT_EQ(two.best_gene, chosen);
   EXPECT_EQ(two.chosen_level, chosen_level);
   EXPECT_EQ(two.held_out_feasible, most_held);
+  EXPECT_EQ(two.search_best_held_out_feasible, feasibleIn(held, 48, two.search.best_x));
   const auto j = nlohmann::json::parse(std::ifstream(dir / "two" / "result.json"));
   EXPECT_EQ(j["ensemble"]["curriculum"]["worlds_per_level"], nlohmann::json::array({1, 2, 4}));
   EXPECT_EQ(j["ensemble"]["curriculum"]["level_reached"], 2);

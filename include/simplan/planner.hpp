@@ -98,9 +98,9 @@ struct PlanResult {
   std::vector<Evaluation> level_scores;
   int chosen_level = 0;
   // Held-out worlds (RobustnessSettings::held_out; 0 without an ensemble), and the worlds among them
-  // in which the answer, each level's best and stage 2's answer are feasible.
+  // in which the answer, the search's final best, each level's best and stage 2's answer are feasible.
   int held_out = 0;
-  long held_out_feasible = 0;
+  long held_out_feasible = 0, search_best_held_out_feasible = 0;
   std::vector<long> level_held_out_feasible;
   long stage2_held_out_feasible = 0;
 };

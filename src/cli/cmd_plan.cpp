@@ -171,19 +171,20 @@ int runPlan(const PlanArgs& given) {
   if (r.search.first_feasible_rollouts >= 0)
     std::cout << "first feasible motion after " << r.search.first_feasible_rollouts << " rollouts, "
               << r.search.first_feasible_seconds << " s\n";
-  // r.robust is the score stage 2 decided on: over the worlds, or with one world its own objective.
-  if (r.stage2)
+  if (r.stage2) {
+    // Stage 2's own answer, and whether the plan took it (it may keep stage 1's: held-out worlds first).
+    const bool taken = r.best_gene == r.stage2->best_gene;
     std::cout << "stage 2 (Ipopt on " << r.stage2->seeds.size() << " genes"
               << (r.worlds > 1 ? " over " + std::to_string(r.worlds) + " worlds): robust objective of stage 1's best "
                                : std::string("): stage-1 best "))
-              << r.stage2->seeds.front().score_before.f << " -> " << r.robust.f << " ("
-              << (r.robust.feasible ? "feasible" : "infeasible") << "), " << r.stage2->rollouts << " rollouts in "
-              << r.stage2->wall_seconds << " s"
+              << r.stage2->seeds.front().score_before.f << " -> " << r.stage2->best_score.f << " ("
+              << (r.stage2->best_score.feasible ? "feasible" : "infeasible") << "), " << r.stage2->rollouts
+              << " rollouts in " << r.stage2->wall_seconds << " s"
               << (r.held_out > 0 ? "; its answer is feasible in " + std::to_string(r.stage2_held_out_feasible) + " of " +
-                                       std::to_string(r.held_out) + " held-out worlds, the plan in " +
-                                       std::to_string(r.held_out_feasible)
+                                       std::to_string(r.held_out) + " held-out worlds"
                                  : std::string())
-              << "\n";
+              << (taken ? "; the plan is stage 2's answer" : "; the plan stays stage 1's") << "\n";
+  }
   std::cout << "wrote " << args.out << "/result.json, history.csv, best_trajectory.csv\n";
   writeRunExtras(args.out, !args.no_pictures, args.quiet);
   if (!args.no_robustness && problem.robustness.perturbsAnything()) {

@@ -185,7 +185,8 @@ json ensembleJson(const RobustObjective& robust, const RacingOptions& racing, co
           {"objective", r.robust.f},
           {"feasible", r.robust.feasible},
           {"feasible_worlds", r.feasibleWorlds()},
-          {"held_out", {{"worlds", r.held_out}, {"feasible_worlds", r.held_out_feasible}}},
+          {"held_out", {{"worlds", r.held_out}, {"feasible_worlds", r.held_out_feasible},
+                        {"search_best_feasible_worlds", r.search_best_held_out_feasible}}},
           {"per_world", worlds}};
 }
 
@@ -400,7 +401,7 @@ PlanResult plan(const MotionObjective& obj, const PlanOptions& options) {
   result.held_out = held.size();
   std::vector<std::vector<RolloutTerms>> candidates{result.world_terms};  // first: it wins a tie
   std::vector<long> held_feasible{heldOutFeasible(result.best_gene)};
-  result.held_out_feasible = held_feasible[0];
+  result.held_out_feasible = result.search_best_held_out_feasible = held_feasible[0];
   for (const VecX& g : result.search.level_best) {
     candidates.push_back(inEveryWorld(g));
     result.level_scores.push_back(combineWorlds(robust.settings(), candidates.back()));
