@@ -324,11 +324,14 @@ TEST(EnsembleSmooth, ApproachesTheExactEnsembleAsTheSmoothingVanishes) {
 }
 
 // Stage 2 over an ensemble decides on stage 1's robust score over every world, the worlds feasible
-// first: what it reports is recomputed from scratch, and its answer never comes after its seed.
+// first: what it reports is recomputed from scratch, and its answer never comes after its seed. Run as
+// simplan refine runs it (on a run folder, over the run's own ensemble), it then decides as plan
+// --refine does: stage 2's answer, unless its seed is feasible in more held-out worlds; both counts are
+// those worlds' own rollouts, and the gene written is the one chosen.
 TEST(RefineEnsemble, DecidesOnTheExactRobustScoreAndNeverEndsWorse) {
   const Model m = loadRobot(kHumanoid, {});
   const Problem p = readProblem(problemFile("small_ensemble.yaml", "goal: {posture: kneel, root: {position: [0.21, 0, 0.524]}}",
-                                            ensembleSection(0.5)),
+                                            ensembleSection(0.5) + "  held_out: 8\n"),
                                 m);
   const MotionObjective nominal(m, p);
   const RobustObjective robust(nominal, 7);
@@ -337,7 +340,14 @@ TEST(RefineEnsemble, DecidesOnTheExactRobustScoreAndNeverEndsWorse) {
   o.threads = 2;
   o.rounds = 1;
   const VecX seed = nominal.straightGene(1.4);
-  const RefineResult r = refine(robust, {seed}, o);
+  const fs::path dir = fs::path(p.path).parent_path() / "held_out_run";
+  fs::create_directories(dir);
+  nlohmann::json run;
+  run["gene"] = std::vector<double>(seed.data(), seed.data() + seed.size());
+  run["seed"] = 7;  // the ensemble above
+  std::ofstream(dir / "result.json") << run.dump();
+  const RefineRunResult answer = refineRun(nominal, dir.string(), (dir / "out").string(), 1, o);
+  const RefineResult& r = answer.refine;
   ASSERT_EQ(r.seeds.size(), 1u);
   EXPECT_EQ(r.worlds, 4);
   const SeedRefinement& s = r.seeds[0];
@@ -370,45 +380,24 @@ TEST(RefineEnsemble, DecidesOnTheExactRobustScoreAndNeverEndsWorse) {
   // The robust score is not the nominal one: it is the mean over worlds that differ.
   auto d0 = nominal.makeRolloutData();
   EXPECT_NE(s.score_before.f, robust.world(0).evaluate(seed, *d0).objective);
-}
-
-// simplan refine decides as plan --refine: stage 2's answer, unless its first seed is feasible in more
-// held-out worlds; both counts are those worlds' own rollouts, and the gene written is the one chosen.
-TEST(RefineEnsemble, RefineRunWritesStage2sAnswerUnlessHeldOutWorldsPreferItsSeed) {
-  const Model m = loadRobot(kHumanoid, {});
-  const Problem p = readProblem(problemFile("run_ensemble.yaml", "goal: {posture: kneel, root: {position: [0.21, 0, 0.524]}}",
-                                            ensembleSection(0.5) + "  held_out: 8\n"),
-                                m);
-  const MotionObjective nominal(m, p);
-  const fs::path dir = fs::path(p.path).parent_path() / "held_out_run";
-  fs::create_directories(dir);
-  const VecX seed = nominal.straightGene(1.4);
-  nlohmann::json run;
-  run["gene"] = std::vector<double>(seed.data(), seed.data() + seed.size());
-  run["seed"] = 7;
-  std::ofstream(dir / "result.json") << run.dump();
-  RefineOptions o = refineOptionsOf(p);
-  o.progress = false;
-  o.threads = 2;
-  o.rounds = 1;
-  const RefineRunResult r = refineRun(nominal, dir.string(), (dir / "out").string(), 1, o);
+  // The held-out decision.
   const RobustObjective held(nominal, drawScenarios(p.robustness, p.sim.anchor, 8, heldOutSeed(ensembleSeed(p, 7)), false),
                              false);
-  const auto feasibleIn = [&](const VecX& gene) {
+  const auto heldFeasibleIn = [&](const VecX& gene) {
     long n = 0;
     for (int k = 0; k < held.size(); ++k) n += held.world(k).evaluate(gene, *held.world(k).makeRolloutData()).feasible ? 1 : 0;
     return n;
   };
-  EXPECT_EQ(r.held_out, 8);
-  EXPECT_EQ(r.seed_held_out_feasible, feasibleIn(seed));
-  EXPECT_EQ(r.answer_held_out_feasible, feasibleIn(r.refine.best_gene));
-  EXPECT_EQ(r.kept_seed, r.seed_held_out_feasible > r.answer_held_out_feasible);
-  EXPECT_EQ(r.gene, r.kept_seed ? seed : r.refine.best_gene);
+  EXPECT_EQ(answer.held_out, 8);
+  EXPECT_EQ(answer.seed_held_out_feasible, heldFeasibleIn(seed));
+  EXPECT_EQ(answer.answer_held_out_feasible, heldFeasibleIn(r.best_gene));
+  EXPECT_EQ(answer.kept_seed, answer.seed_held_out_feasible > answer.answer_held_out_feasible);
+  EXPECT_EQ(answer.gene, answer.kept_seed ? seed : r.best_gene);
   const auto written = nlohmann::json::parse(std::ifstream(dir / "out" / "result.json"));
   const auto gene = written.at("gene").get<std::vector<double>>();
-  EXPECT_EQ(Eigen::Map<const VecX>(gene.data(), static_cast<Eigen::Index>(gene.size())), r.gene);
-  EXPECT_EQ(written["stage2"]["held_out"]["kept_seed"], r.kept_seed);
-  EXPECT_EQ(written["stage2"]["held_out"]["answer_feasible"], r.answer_held_out_feasible);
+  EXPECT_EQ(Eigen::Map<const VecX>(gene.data(), static_cast<Eigen::Index>(gene.size())), answer.gene);
+  EXPECT_EQ(written["stage2"]["held_out"]["kept_seed"], answer.kept_seed);
+  EXPECT_EQ(written["stage2"]["held_out"]["answer_feasible"], answer.answer_held_out_feasible);
 }
 
 }  // namespace

@@ -786,6 +786,7 @@ TEST(RobustPlan, CurriculumClimbsToEveryWorldTheSameOnOneAndTwoThreads) {
   const Model m = loadRobot(kHumanoid, {});
   std::string ensemble = kEnsemble;
   ensemble.replace(ensemble.find("  curriculum: false\n"), 20, "");
+  ensemble += "  held_out: 8\n";  // fewer than the default's 48, for the sanitizer runs' sake
   const std::string path = (dir / "p.yaml").string();
   std::ofstream(path) << "robot: " << kHumanoid << R"(
 start: {posture: stand, settle_time: 0.2}
@@ -808,7 +809,7 @@ search: {population: 24, budget_rollouts: 240, seed: 3}
     }
   EXPECT_GT(h.back().generation_rollouts, h.back().genes) << "the top level meets more than one world";
   // The best of each level the run climbed from, scored again over all 4 worlds (rolled out here on
-  // an ensemble of its own) and in the 48 held-out worlds of held_out's default; the plan is, of
+  // an ensemble of its own) and in the problem's 8 held-out worlds; the plan is, of
   // those and the search's own best (already a score over all 4 worlds), the one feasible in the most
   // held-out worlds, then in the most planning worlds, then the lowest score.
   ASSERT_EQ(two.search.level_best.size(), 2u);
@@ -817,7 +818,7 @@ search: {population: 24, budget_rollouts: 240, seed: 3}
   const RobustObjective worlds(obj, ensembleSeed(p, p.search.seed));
   WorldRollouts again(worlds, 1);
   const RobustObjective held_worlds(
-      obj, drawScenarios(p.robustness, p.sim.anchor, 48, heldOutSeed(ensembleSeed(p, p.search.seed)), false), false);
+      obj, drawScenarios(p.robustness, p.sim.anchor, 8, heldOutSeed(ensembleSeed(p, p.search.seed)), false), false);
   WorldRollouts held(held_worlds, 1);
   auto feasibleIn = [&](WorldRollouts& r, int K, const VecX& gene) {
     int n = 0;
@@ -826,14 +827,14 @@ search: {population: 24, budget_rollouts: 240, seed: 3}
   };
   double lowest = two.search.best;
   VecX chosen = two.search.best_x;
-  int chosen_level = 2, most = feasibleIn(again, 4, chosen), most_held = feasibleIn(held, 48, chosen);
-  EXPECT_EQ(two.held_out, 48);
+  int chosen_level = 2, most = feasibleIn(again, 4, chosen), most_held = feasibleIn(held, 8, chosen);
+  EXPECT_EQ(two.held_out, 8);
   for (int l = 0; l < 2; ++l) {
     std::vector<RolloutTerms> terms;
     for (int k = 0; k < worlds.size(); ++k) terms.push_back(again.evaluate(two.search.level_best[l], k));
     const double f = combineWorlds(p.robustness, terms).f;
     EXPECT_DOUBLE_EQ(two.level_scores[l].f, f) << "level " << l;
-    const int n = feasibleIn(again, 4, two.search.level_best[l]), h = feasibleIn(held, 48, two.search.level_best[l]);
+    const int n = feasibleIn(again, 4, two.search.level_best[l]), h = feasibleIn(held, 8, two.search.level_best[l]);
     EXPECT_EQ(two.level_held_out_feasible[l], h) << "level " << l;
     if (h > most_held || (h == most_held && (n > most || (n == most && f < lowest))))
       lowest = f, chosen = two.search.level_best[l], chosen_level = l, most = n, most_held = h;
@@ -842,7 +843,7 @@ search: {population: 24, budget_rollouts: 240, seed: 3}
   EXPECT_EQ(two.best_gene, chosen);
   EXPECT_EQ(two.chosen_level, chosen_level);
   EXPECT_EQ(two.held_out_feasible, most_held);
-  EXPECT_EQ(two.search_best_held_out_feasible, feasibleIn(held, 48, two.search.best_x));
+  EXPECT_EQ(two.search_best_held_out_feasible, feasibleIn(held, 8, two.search.best_x));
   const auto j = nlohmann::json::parse(std::ifstream(dir / "two" / "result.json"));
   EXPECT_EQ(j["ensemble"]["curriculum"]["worlds_per_level"], nlohmann::json::array({1, 2, 4}));
   EXPECT_EQ(j["ensemble"]["curriculum"]["level_reached"], 2);
