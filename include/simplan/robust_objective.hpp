@@ -91,7 +91,6 @@ unsigned long long ensembleSeed(const Problem& problem, unsigned long long searc
 // `ensemble_seed`: never the ensemble's, nor a robustness check's (freshSeed).
 unsigned long long heldOutSeed(unsigned long long ensemble_seed);
 
-
 // One rollout of the batch: gene `gene` in world `world`.
 struct WorldTask {
   int gene = 0, world = 0;

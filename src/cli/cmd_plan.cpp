@@ -163,7 +163,9 @@ int runPlan(const PlanArgs& given) {
             << " threads, stopped by " << r.search.stop_reason << "\n";
   if (r.chosen_level != r.search.level)
     std::cout << "the plan is the best gene of level " << r.chosen_level << " (feasible in "
-              << r.level_held_out_feasible[r.chosen_level] << " of " << r.held_out << " held-out worlds and "
+              << (r.held_out > 0 ? std::to_string(r.level_held_out_feasible[r.chosen_level]) + " of " +
+                                       std::to_string(r.held_out) + " held-out worlds and "
+                                 : std::string())
               << r.feasibleWorlds() << " of all " << r.worlds << " planning worlds, score "
               << r.level_scores[r.chosen_level].f << "): level " << r.search.level
               << "'s best is feasible in fewer held-out worlds, or in as many and fewer planning worlds, or in as "

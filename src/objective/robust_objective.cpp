@@ -137,7 +137,6 @@ unsigned long long heldOutSeed(unsigned long long ensemble_seed) {
   return ensemble_seed * 0xD1B54A32D192ED03ull + 0x8BB84B93962EACC9ull;
 }
 
-
 void evaluateBatch(const RobustObjective& obj, const std::vector<VecX>& genes, const TaskFunction& run,
                    const RacingOptions& options, std::vector<Evaluation>& out, int worlds, int level) {
   if (worlds < 0 || worlds > obj.size()) throw std::logic_error("evaluateBatch: more worlds than the objective has");

@@ -397,15 +397,14 @@ PlanResult plan(const MotionObjective& obj, const PlanOptions& options) {
   // says why: a search fits the worlds it meets, and the score alone mis-ranks). The search itself
   // ranks by the score, whose relative steps paper-ea's restarts and the stall test read.
   HeldOutWorlds held(obj, ensembleSeed(obj.problem(), so.seed), options.threads);
-  const auto heldOutFeasible = [&](const VecX& gene) { return held.feasibleIn(gene); };
   result.held_out = held.size();
   std::vector<std::vector<RolloutTerms>> candidates{result.world_terms};  // first: it wins a tie
-  std::vector<long> held_feasible{heldOutFeasible(result.best_gene)};
+  std::vector<long> held_feasible{held.feasibleIn(result.best_gene)};
   result.held_out_feasible = result.search_best_held_out_feasible = held_feasible[0];
   for (const VecX& g : result.search.level_best) {
     candidates.push_back(inEveryWorld(g));
     result.level_scores.push_back(combineWorlds(robust.settings(), candidates.back()));
-    held_feasible.push_back(heldOutFeasible(g));
+    held_feasible.push_back(held.feasibleIn(g));
     result.level_held_out_feasible.push_back(held_feasible.back());
   }
   const int chosen = mostWorldsFeasible(robust.settings(), candidates, held_feasible);
@@ -443,7 +442,7 @@ PlanResult plan(const MotionObjective& obj, const PlanOptions& options) {
     // the curriculum reached, and its answer is judged as stage 1's was: held-out worlds first.
     if (robust.size() > 1) {
       result.stage2 = refine(robust, seeds, ro);
-      const long held2 = heldOutFeasible(result.stage2->best_gene);
+      const long held2 = held.feasibleIn(result.stage2->best_gene);
       result.stage2_held_out_feasible = held2;
       if (mostWorldsFeasible(robust.settings(), {result.world_terms, result.stage2->best_worlds},
                              {result.held_out_feasible, held2}) == 1) {

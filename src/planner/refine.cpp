@@ -112,8 +112,8 @@ namespace {
 
 // Stage 1's order on answers (ranksBefore): feasible in more of the worlds, then the lower score. By
 // the score alone, one world stopped by a collision outweighs several that reach the goal.
-bool ranksBefore(const RefineWorlds::Exact& a, const RefineWorlds::Exact& b) {
-  return simplan::ranksBefore(feasibleWorlds(a.worlds), a.score.f, feasibleWorlds(b.worlds), b.score.f);
+bool comesBefore(const RefineWorlds::Exact& a, const RefineWorlds::Exact& b) {
+  return ranksBefore(feasibleWorlds(a.worlds), a.score.f, feasibleWorlds(b.worlds), b.score.f);
 }
 
 }  // namespace
@@ -188,7 +188,7 @@ RefineResult refine(RefineWorlds& worlds, const std::vector<VecX>& seeds, const 
           out[i].tail(SmoothTerms::kCount) = s[i].g - g_allow;
         }
         round_rollouts += static_cast<long>(n + probe.size()) * K;
-        if (n == 1 && ranksBefore(probe[0], probe_best_terms)) {
+        if (n == 1 && comesBefore(probe[0], probe_best_terms)) {
           probe_best = genes[0];
           probe_best_terms = probe[0];
         }
@@ -208,7 +208,7 @@ RefineResult refine(RefineWorlds& worlds, const std::vector<VecX>& seeds, const 
       rr.exact_final = t.score.f;
       rr.feasible_final = feasibleWorlds(t.worlds);
       VecX candidate = sr.nlp.x;
-      if (ranksBefore(probe_best_terms, t)) {
+      if (comesBefore(probe_best_terms, t)) {
         candidate = probe_best;
         t = probe_best_terms;
         rr.from_iterate = true;
@@ -216,7 +216,7 @@ RefineResult refine(RefineWorlds& worlds, const std::vector<VecX>& seeds, const 
       rr.exact_after = t.score.f;
       rr.feasible_after = feasibleWorlds(t.worlds);
       rr.rollouts = round_rollouts;
-      rr.accepted = simplan::ranksBefore(rr.feasible_after, t.score.f, sr.feasible_after, sr.score_after.f);
+      rr.accepted = ranksBefore(rr.feasible_after, t.score.f, sr.feasible_after, sr.score_after.f);
       if (rr.accepted) {
         radius = std::max(radius, std::min(2 * radius, o.trust_region_max));
         sr.gene_after = candidate;
@@ -243,11 +243,11 @@ RefineResult refine(RefineWorlds& worlds, const std::vector<VecX>& seeds, const 
                      rr.accepted ? "accepted" : "rejected");
       sr.rounds.push_back(rr);
     }
-    sr.accepted = simplan::ranksBefore(sr.feasible_after, sr.score_after.f, sr.feasible_before, sr.score_before.f);
+    sr.accepted = ranksBefore(sr.feasible_after, sr.score_after.f, sr.feasible_before, sr.score_before.f);
     sr.seconds = since(seed_t0);
     // gene_after, score_after and worlds_after are the seed's when nothing was accepted.
     if (result.best < 0 ||
-        simplan::ranksBefore(sr.feasible_after, sr.score_after.f, feasibleWorlds(result.best_worlds), result.best_score.f)) {
+        ranksBefore(sr.feasible_after, sr.score_after.f, feasibleWorlds(result.best_worlds), result.best_score.f)) {
       result.best = static_cast<int>(k);
       result.best_score = sr.score_after;
       result.best_terms = sr.exact_after;
